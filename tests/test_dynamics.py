@@ -72,7 +72,7 @@ def test_energy_balance_with_damping():
 def test_free_play_dead_band_has_no_stiffness():
     """Inside the dead band the spring does nothing: the bar at -90 deg +- 2 deg stays put."""
     dyn = Dynamics(pendulum(stiffness=100.0, free_play=10.0))
-    Q, _ = dyn.applied(0.0, np.radians([-88.0]), np.zeros(1), np.radians([-88.0]))
+    Q, _, _ = dyn.applied(0.0, np.radians([-88.0]), np.zeros(1), np.radians([-88.0]))
     assert np.isclose(Q[0], -9.81 * 1.0 * np.cos(np.radians(-88.0)), rtol=1e-9)   # gravity only
 
 

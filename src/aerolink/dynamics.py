@@ -27,31 +27,63 @@ model's force unit by ``mass_kg * length_m / force_N``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
-from .errors import ModelError, SolveError
+from .errors import ModelError, SolveError, ToggleError
 from .kinematics import Kinematics, KinematicsResult, _rod_terms
-from .statics import applied_wrenches, generalized_forces
+from .statics import LoadsResult, applied_wrenches, generalized_forces
 from .tables import ColumnTable
 from .units import FORCE_UNITS, LENGTH_UNITS, MASS_UNITS
 
+RTOL = 1e-8
+"""Default relative tolerance of forward dynamics (absolute: RTOL * ATOL in kernel units)."""
+ATOL = 1e-3
+STICK = 1e-4
+"""A rebound slower than this (rad/s, or model size per s) ends in rest on the stop."""
+MAX_IMPACTS = 100000
+
+
+class Equations(NamedTuple):
+    """The reduced equations Mr zdd = Fr at one state, and what goes with them:
+    q (n,), B (n, k) = dq/dz, b (n,) = qdd at zdd = 0, the damping power and the
+    power of the applied non-conservative forces (hinge moments, loads, force laws)."""
+
+    Mr: np.ndarray
+    Fr: np.ndarray
+    q: np.ndarray
+    B: np.ndarray
+    b: np.ndarray
+    power_dissipated: float
+    power_applied: float
 
 
 @dataclass(frozen=True, eq=False)
 class DynamicsResult(ColumnTable):
-    """A forward-dynamics run: the kinematics of every sample and the energies
-    (force x length units): kinetic, potential (gravity and springs), dissipated
-    (by dampers, accumulated)."""
+    """A forward-dynamics run: the kinematics of every sample, the loads along the
+    motion (efforts, rod forces, reactions as in ``aerolink loads``) and the
+    energies (force x model length): kinetic, potential (gravity and springs),
+    dissipated (by dampers and impacts, accumulated) and applied (work done on
+    the linkage by hinge moments, loads and force laws, accumulated).  Energy
+    balance: kinetic + potential + dissipated - applied is constant."""
 
     kinematics: KinematicsResult
     kinetic: np.ndarray
     potential: np.ndarray
     dissipated: np.ndarray
+    applied: np.ndarray
+    loads: LoadsResult
+
+    def __len__(self) -> int:
+        return len(self.kinematics)
 
     def columns(self) -> dict:
-        return self.kinematics.columns() | {"energy.kinetic": self.kinetic, "energy.potential": self.potential,
-                                            "energy.dissipated": self.dissipated}
+        loads = self.loads.columns()
+        loads.pop("time")
+        return self.kinematics.columns() | loads | {
+            "energy.kinetic": self.kinetic, "energy.potential": self.potential,
+            "energy.dissipated": self.dissipated, "energy.applied": self.applied}
 
     def plot(self, path=None):
         return self.kinematics.plot(path)
@@ -60,25 +92,23 @@ class DynamicsResult(ColumnTable):
 class Dynamics:
     """A model compiled for dynamics (see the module docstring)."""
 
-    def __init__(self, model):
+    def __init__(self, model, route: str = "auto"):
+        from .reduced import Compiled
+
+        if route not in ("auto", "general"):
+            raise ModelError("route", f"unknown route {route!r} (expected 'auto' or 'general')")
         self.model = model
         self.kin = kin = Kinematics(model)
         cm = self.cm = kin.cm
         u = model.units
         self.unit = MASS_UNITS[u.mass] * LENGTH_UNITS[u.length] / FORCE_UNITS[u.force]
-        index = {b: i for i, b in enumerate(cm.body_names)}
-        self.bodies = []
-        for name, b in model.bodies.items():
-            if b.mass is None:
-                continue
-            I = np.zeros((3, 3)) if b.inertia is None else np.array(
-                [[b.inertia[0], b.inertia[3], b.inertia[4]], [b.inertia[3], b.inertia[1], b.inertia[5]],
-                 [b.inertia[4], b.inertia[5], b.inertia[2]]])
-            self.bodies.append((index[name], b.mass, np.asarray(b.com, dtype=float), I))
+        self.bodies = _mass_properties(model, cm)
         self.gravity = np.zeros(3) if model.gravity is None else np.asarray(model.gravity, dtype=float)
         self.forces = [model.drivers[d].force.scalar() if model.drivers[d].force is not None else None
                        for d in cm.driver_names]
         self.k = len(cm.driver_names)
+        self.compiled = Compiled.build(self) if route == "auto" else None
+        self.route = "compiled" if self.compiled is not None else "general"
 
     # ---- kinematics of the independent coordinates --------------------------------
     def state(self, z, zd, q_guess):
@@ -121,75 +151,84 @@ class Dynamics:
 
     # ---- applied forces --------------------------------------------------------------
     def element_wrenches(self, t, q, qd, X, vel, S):
-        """Springs, torsion springs and driver force laws as wrenches, and the damping power.
+        """Springs and torsion springs, and the driver force laws, as wrenches, at N samples.
 
-        q, qd : (n,) kernel units; X, vel : (1, np, 3) point positions and velocities.
-        A joint torque acts on the body and, reversed, on its parent.
+        t : (N,) s; q, qd : (N, n) kernel units; X, vel : (N, np, 3) point
+        positions and velocities; S : (N, n, 6) joint axes.  Returns (element
+        wrenches, force-law wrenches, damping power (N,)).  A joint torque acts
+        on the body and, reversed, on its parent.
         """
         cm, model = self.cm, self.model
+        N = q.shape[0]
         point = {p: i for i, p in enumerate(cm.point_names)}
-        out, power = [], 0.0
-        z3 = np.zeros((1, 3))
+        elements, laws, power = [], [], np.zeros(N)
+        z3 = np.zeros((N, 3))
 
-        def pair(p, r, T):          # tension T pulls p and r together
-            d = X[0, p] - X[0, r]
-            n_ = d / np.linalg.norm(d)
-            out.extend([(cm.point_body[p], int(p), (-T * n_)[None], z3), (cm.point_body[r], int(r), (T * n_)[None], z3)])
+        def pair(out, p, r, T):     # tension T (N,) pulls p and r together
+            d = X[:, p] - X[:, r]
+            n_ = d / np.linalg.norm(d, axis=1)[:, None]
+            out.extend([(cm.point_body[p], int(p), -T[:, None] * n_, z3), (cm.point_body[r], int(r), T[:, None] * n_, z3)])
 
-        def joint(j, tau):          # a torque (revolute) or force (prismatic) on coordinate j
+        def joint(out, j, tau):     # a torque (revolute) or force (prismatic) tau (N,) on coordinate j
             b = int(np.flatnonzero(cm.body_coord == j)[0])
             parent = cm.body_parent[b]
             if cm.is_angle[j]:
-                w = tau * S[:, j, :3]
+                w = tau[:, None] * S[:, j, :3]
                 out.extend([(b, -1, z3, w), (parent, -1, z3, -w)])
             else:
-                f = tau * S[:, j, 3:]
+                f = tau[:, None] * S[:, j, 3:]
                 out.extend([(b, -1, f, z3), (parent, -1, -f, z3)])
 
         for el in model.elements.values():
             if el.type == "spring":
                 p, r = point[el.between[0]], point[el.between[1]]
-                d = X[0, p] - X[0, r]
-                L = np.linalg.norm(d)
-                Ld = (d / L) @ (vel[0, p] - vel[0, r])
+                d = X[:, p] - X[:, r]
+                L = np.linalg.norm(d, axis=1)
+                Ld = np.einsum("Ni,Ni->N", d, vel[:, p] - vel[:, r]) / L
                 L0 = el.free_length if el.free_length is not None else model.design_distance(*el.between)
-                pair(p, r, el.stiffness * (L - L0) + el.damping * Ld + el.preload)
+                pair(elements, p, r, el.stiffness * (L - L0) + el.damping * Ld + el.preload)
                 power += el.damping * Ld * Ld
             else:
                 j = cm.coordinates.index(el.coordinate)
                 s = model.angle_scale() if cm.is_angle[j] else 1.0
-                x = q[j] - el.neutral * s
-                x = np.sign(x) * max(abs(x) - 0.5 * el.free_play * s, 0.0)
-                joint(j, -el.stiffness * x - el.damping * qd[j])
-                power += el.damping * qd[j] ** 2
-        for k, law in enumerate(self.forces):
-            if law is None:
+                x = q[:, j] - el.neutral * s
+                x = np.sign(x) * np.maximum(np.abs(x) - 0.5 * el.free_play * s, 0.0)
+                joint(elements, j, -el.stiffness * x - el.damping * qd[:, j])
+                power += el.damping * qd[:, j] ** 2
+        F = np.array([self.force_laws(ti) for ti in np.atleast_1d(t)]).reshape(N, self.k)
+        for k in range(self.k):
+            if self.forces[k] is None:
                 continue
-            F = law(t)[0]
             if cm.driver_coord[k] >= 0:
-                joint(cm.driver_coord[k], F)
+                joint(laws, cm.driver_coord[k], F[:, k])
             else:                   # an actuator pushing along its rod
                 p, r = cm.rod_points[cm.driver_rod[k]]
-                pair(p, r, -F)
-        return out, power
+                pair(laws, p, r, -F[:, k])
+        return elements, laws, power
+
+    def force_laws(self, t) -> np.ndarray:
+        """The drivers' force-law efforts at time t (0 for a driver without one), model units."""
+        return np.array([law(t)[0] if law is not None else 0.0 for law in self.forces])
 
     def applied(self, t, q, qd, z):
-        """Generalized applied forces (n,) and the damping power, model units."""
+        """Generalized applied forces (n,), the damping power and the power of the
+        non-conservative applied forces (hinge moments, loads, force laws), model units."""
         cm, model = self.cm, self.model
         Q1 = q[None]
         R, tt, S = fr = cm.frames(Q1)
         X = cm.positions(Q1, fr)
         conv = np.where(cm.is_angle, 1.0 / model.angle_scale(), 1.0)
         values = {d: np.array([z[k] / cm.driver_scale[k]]) for k, d in enumerate(cm.driver_names)}
-        wrenches, _, _ = applied_wrenches(self.kin, Q1 * conv, S, values)
+        work, _, _ = applied_wrenches(self.kin, Q1 * conv, S, values)
+        gravity = []
         for b, m, c, I in self.bodies:             # gravity at the centre of mass
             x = np.einsum("ij,j->i", R[0, b], c) + tt[0, b]
-            wrenches.append((b, x[None], (self.unit * m * self.gravity)[None], np.zeros((1, 3))))
+            gravity.append((b, x[None], (self.unit * m * self.gravity)[None], np.zeros((1, 3))))
         V, _ = cm.twists(S, qd[None])
         vel, _ = cm.point_motion(X, V, np.zeros_like(V))
-        elements, power = self.element_wrenches(t, q, qd, X, vel, S)
-        return generalized_forces(cm, X, S, wrenches + elements)[0], power
-
+        elements, laws, power = self.element_wrenches(np.array([t]), Q1, qd[None], X, vel, S)
+        Qw = generalized_forces(cm, X, S, work + laws)[0]
+        return Qw + generalized_forces(cm, X, S, gravity + elements)[0], float(power[0]), float(Qw @ qd)
     def potential(self, q) -> float:
         """Gravity and spring energy (force x length): gravity measured from the design
         position, springs from their free length (or neutral, outside the free play)."""
@@ -216,15 +255,37 @@ class Dynamics:
         return E
 
     # ---- the reduced equations ----------------------------------------------------------
-    def reduced(self, t, z, zd, q_guess):
-        """(Mr, Fr, q, qd, b, B, damping power): Mr zdd = Fr."""
+    def reduced(self, t, z, zd, q_guess) -> Equations:
+        """The reduced equations Mr zdd = Fr at (t, z, zd), general route (any linkage)."""
         q, qd, B, b = self.state(z, zd, q_guess)
         M, h = self.mass_matrix(q, qd)
-        Qa, power = self.applied(t, q, qd, z)
+        Qa, p_diss, p_app = self.applied(t, q, qd, z)
         Mr = B.T @ M @ B
         if np.linalg.matrix_rank(Mr) < self.k:
             raise ModelError("bodies", "the independent coordinates carry no mass: give the moving bodies a 'mass'")
-        return Mr, B.T @ (Qa - h - M @ b), q, qd, b, B, power
+        return Equations(Mr, B.T @ (Qa - h - M @ b), q, B, b, p_diss, p_app)
+
+    def equations(self, t, z, zd, q_guess) -> Equations:
+        """The reduced equations, by the compiled route where the linkage has one."""
+        c = self.compiled
+        if c is None:
+            return self.reduced(t, z, zd, q_guess)
+        c.q[:] = q_guess
+        status = c(np.asarray(z, dtype=float), np.asarray(zd, dtype=float), self.force_laws(t))
+        if status >= 0:
+            raise self._dead_centre(status, z)
+        _, _, p_diss, p_app = c.energies
+        return Equations(c.Mr.copy(), c.Fr.copy(), c.q.copy(), c.B.copy(), c.b.copy(), p_diss, p_app)
+
+    def _dead_centre(self, op, z) -> ToggleError:
+        rod = self.cm.rod_names[self.kin.program.ops[op, 3]]
+        at = ", ".join(f"{d} = {v:.6g}" for d, v in zip(self.cm.driver_names, np.asarray(z) / self.cm.driver_scale))
+        return ToggleError(f"the linkage reaches a dead centre of rod {rod} at {at}", rod)
+
+    def energies(self, q, qd) -> tuple[float, float]:
+        """Kinetic and potential energy (force x length) at one configuration."""
+        M, _ = self.mass_matrix(q, qd)
+        return 0.5 * qd @ M @ qd, self.potential(q)
 
     def initial(self):
         """z0, zd0 (kernel units) from the model's `initial` (default: design, at rest)."""
@@ -243,59 +304,192 @@ class Dynamics:
                                  f"{', '.join(sorted(independent))}); dependent ones are assembled")
         return z0, zd0
 
-    def run(self, times, rtol: float = 1e-9, method: str = "DOP853") -> DynamicsResult:
-        """Forward dynamics at the given times (s, increasing, from the initial state at times[0])."""
+    # ---- forward dynamics ---------------------------------------------------------------
+    def _stops(self):
+        """(coordinate, bound in kernel units, side +1 for a max / -1 for a min, restitution, name)."""
+        out = []
+        for name, b in self.model.bodies.items():
+            jt = b.joint
+            if jt.type == "fixed":
+                continue
+            j = self.cm.coordinates.index(name)
+            s = self.model.angle_scale() if self.cm.is_angle[j] else 1.0
+            for bound, side in ((jt.max, 1.0), (jt.min, -1.0)):
+                if bound is not None:
+                    out.append((j, bound * s, side, jt.restitution, f"bodies.{name}.joint.{'max' if side > 0 else 'min'}"))
+        return out
+
+    def run(self, times, rtol: float = RTOL, method: str = "DOP853") -> DynamicsResult:
+        """Forward dynamics at the given times (s, increasing, from the initial state at times[0]).
+
+        Joint stops are events: at a stop the coordinate's rate is reversed and
+        scaled by the stop's restitution (an impulse through the linkage's
+        reduced mass); once the rebound is slower than ``STICK`` (rad/s, or the
+        model size per s) the coordinate rests on the stop, held by a Lagrange
+        multiplier, until the multiplier would pull.
+        """
         from scipy.integrate import solve_ivp
 
         times = np.asarray(times, dtype=float)
+        k, cm = self.k, self.cm
         z0, zd0 = self.initial()
-        guess = [np.zeros(self.cm.n)]
-        seen_t, seen_q = [], []           # every configuration the integrator solved, for the output
+        stops = self._stops()
+        guess = [np.zeros(cm.n)]
+        last = {}                                   # the equations at the last (t, y) evaluated
+        seen = ([], [])                             # every configuration solved, for the output
+
+        def eq_at(t, y):
+            if last.get("t") == t and np.array_equal(last["y"], y):
+                return last["eq"]
+            eq = self.equations(t, y[:k], y[k:2 * k], guess[0])
+            guess[0] = eq.q
+            last.update(t=t, y=y.copy(), eq=eq)
+            if self.compiled is None:
+                seen[0].append(t)
+                seen[1].append(eq.q)
+            return eq
+
+        def accel(eq, stuck):
+            """zdd and, resting on a stop, its multiplier."""
+            if stuck is None:
+                if k == 1:
+                    return eq.Fr / eq.Mr[0], 0.0
+                return np.linalg.solve(eq.Mr, eq.Fr), 0.0
+            j = stops[stuck][0]
+            Bj = eq.B[j]
+            K = np.block([[eq.Mr, Bj[:, None]], [Bj[None, :], np.zeros((1, 1))]])
+            x = np.linalg.solve(K, np.concatenate([eq.Fr, [-eq.b[j]]]))
+            return x[:k], x[k]
+
+        y = np.concatenate([z0, zd0, [0.0, 0.0]])
+        q0 = self.equations(times[0], z0, zd0, guess[0]).q
+        for j, bound, side, _, where in stops:
+            if side * (q0[j] - bound) > 1e-12 * max(1.0, abs(bound)):
+                raise ModelError(where, "the initial position is beyond this stop")
+        stick = STICK * np.where(cm.is_angle, 1.0, self.model.size())
+        t, stuck, segments, impacts = times[0], None, [], 0
+        while True:
+            todo = times[times > t] if segments else times[times >= t]
+            rhs, q_of, multiplier = self._integrand(stuck, stops, eq_at, accel)
+            events = []
+            for i, (j, bound, side, _, _) in enumerate(stops):
+                if i != stuck:
+                    ev = lambda t_, y_, j=j, bound=bound, side=side: side * (q_of(t_, y_)[j] - bound)  # noqa: E731
+                    ev.terminal, ev.direction = True, 1.0
+                    events.append((i, ev))
+            if stuck is not None:
+                side = stops[stuck][2]
+                ev = lambda t_, y_, side=side: side * multiplier(t_, y_)  # noqa: E731
+                ev.terminal, ev.direction = True, 1.0
+                events.append((-1, ev))
+
+            try:
+                sol = solve_ivp(rhs, (t, times[-1]), y, t_eval=todo, method=method, rtol=rtol,
+                                atol=rtol * ATOL, events=[e for _, e in events] or None)
+            except SolveError as e:
+                raise SolveError(f"forward dynamics stopped: {e}", e.constraint, e.at) from None
+            if sol.status < 0:
+                raise SolveError(f"forward dynamics stopped: {sol.message}")
+            segments.append((sol.t, sol.y, stuck))
+            if sol.status == 0:
+                break
+            hit = next(i for i, te in enumerate(sol.t_events) if len(te))
+            which, t, y = events[hit][0], sol.t_events[hit][0], sol.y_events[hit][0].copy()
+            if which < 0:                           # the stop lets go
+                stuck = None
+                continue
+            impacts += 1
+            if impacts > MAX_IMPACTS:
+                raise SolveError(f"forward dynamics stopped: more than {MAX_IMPACTS} impacts at the stops", at=t)
+            eq = eq_at(t, y)
+            j, _, _, e, _ = stops[which]
+            zd, Bj = y[k:2 * k], eq.B[j]
+            Minv_B = np.linalg.solve(eq.Mr, Bj)
+            vn = Bj @ zd
+            rebound = e if e * abs(vn) > stick[j] else 0.0
+            zd_new = zd - (1.0 + rebound) * vn / (Bj @ Minv_B) * Minv_B
+            y[-2] += 0.5 * (zd @ eq.Mr @ zd - zd_new @ eq.Mr @ zd_new)    # kinetic energy lost in the impact
+            y[k:2 * k] = zd_new
+            stuck = which if rebound == 0.0 else None
+        return self._result(segments, stops, seen)
+
+    def _integrand(self, stuck, stops, eq_at, accel):
+        """rhs(t, y), q_of(t, y) and multiplier(t, y) for one segment of the integration:
+        the compiled route in one call per evaluation, else the general equations."""
+        c, k = self.compiled, self.k
+        if c is None:
+            def rhs(t, y):
+                eq = eq_at(t, y)
+                zdd, _ = accel(eq, stuck)
+                return np.concatenate([y[k:2 * k], zdd, [eq.power_dissipated, eq.power_applied]])
+
+            return rhs, lambda t, y: eq_at(t, y).q, lambda t, y: accel(eq_at(t, y), stuck)[1]
+        held = -1 if stuck is None else stops[stuck][0]
+        laws = any(f is not None for f in self.forces)
+        zero = np.zeros(k)
+        last = [None, None]
 
         def rhs(t, y):
-            z, zd = y[:self.k], y[self.k:2 * self.k]
-            Mr, Fr, q, _, _, _, power = self.reduced(t, z, zd, guess[0])
-            guess[0] = q
-            seen_t.append(t)
-            seen_q.append(q)
-            return np.concatenate([zd, np.linalg.solve(Mr, Fr), [power]])
+            yd = c.derivative(y, self.force_laws(t) if laws else zero, held)
+            if c.status >= 0:
+                raise self._dead_centre(c.status, y[:k])
+            last[0], last[1] = t, y
+            return yd
 
-        try:
-            sol = solve_ivp(rhs, (times[0], times[-1]), np.concatenate([z0, zd0, [0.0]]), t_eval=times,
-                            method=method, rtol=rtol, atol=rtol * 1e-3, dense_output=False)
-        except SolveError as e:
-            raise SolveError(f"forward dynamics stopped: {e}", e.constraint, e.at) from None
-        if not sol.success:
-            raise SolveError(f"forward dynamics stopped: {sol.message}")
-        N = len(sol.t)
-        cm = self.cm
+        def at(t, y):
+            if not (t == last[0] and (y is last[1] or np.array_equal(y, last[1]))):
+                rhs(t, y)
+            return c
+
+        return rhs, lambda t, y: at(t, y).q, lambda t, y: at(t, y).multiplier
+
+    def _result(self, segments, stops, seen) -> DynamicsResult:
+        """Kinematics, loads and energies at the output samples of the segments;
+        seen: (times, configurations) the integration solved (general route), so
+        that sparse output samples start from the branch the integration followed."""
+        from .closedform import solve
+
+        k, cm = self.k, self.cm
+        T = np.concatenate([s[0] for s in segments])
+        Y = np.concatenate([s[1] for s in segments], axis=1)
+        N = len(T)
+        Z, Zd, Zdd = Y[:k].T.copy(), Y[k:2 * k].T.copy(), np.zeros((N, k))
         Q, Qd, Qdd = np.zeros((N, cm.n)), np.zeros((N, cm.n)), np.zeros((N, cm.n))
         kinetic, potential = np.zeros(N), np.zeros(N)
-        C, Cd, Cdd = np.zeros((N, self.k)), np.zeros((N, self.k)), np.zeros((N, self.k))
-        seen_t = np.asarray(seen_t)
-        for i in range(N):
-            z, zd = sol.y[:self.k, i], sol.y[self.k:2 * self.k, i]
-            # start from the configuration the integrator solved nearest in time, so that
-            # sparse output samples stay on the branch the integration followed
-            guess = seen_q[int(np.argmin(np.abs(seen_t - sol.t[i])))]
-            Mr, Fr, q, qd, b, B, _ = self.reduced(sol.t[i], z, zd, guess)
-            zdd = np.linalg.solve(Mr, Fr)
-            Q[i], Qd[i], Qdd[i] = q, qd, B @ zdd + b
-            C[i], Cd[i], Cdd[i] = z, zd, zdd
-            M, _ = self.mass_matrix(q, qd)
-            kinetic[i] = 0.5 * qd @ M @ qd
-            potential[i] = self.potential(q)
-        fr = cm.frames(Q)
-        X = cm.positions(Q, fr)
-        V, A = cm.twists(fr[2], Qd, Qdd)
-        v, a = cm.point_motion(X, V, A)
-        L = _rod_terms(cm, C, Cd, Cdd)[0]
-        res = np.max(np.abs(cm.residual(Q, L, C)[:, [r for r in range(cm.m) if cm.rows[r].kind != "driver"]]),
+        guess, i = np.zeros(cm.n), 0
+        seen_t = np.asarray(seen[0])
+        for t_seg, _, stuck in segments:
+            for t in t_seg:
+                if len(seen_t):
+                    guess = seen[1][int(np.argmin(np.abs(seen_t - t)))]
+                eq = self.equations(t, Z[i], Zd[i], guess)
+                if stuck is None:
+                    Zdd[i] = np.linalg.solve(eq.Mr, eq.Fr)
+                else:
+                    j = stops[stuck][0]
+                    K = np.block([[eq.Mr, eq.B[j][:, None]], [eq.B[j][None, :], np.zeros((1, 1))]])
+                    Zdd[i] = np.linalg.solve(K, np.concatenate([eq.Fr, [-eq.b[j]]]))[:k]
+                guess = Q[i] = eq.q
+                Qd[i], Qdd[i] = eq.B @ Zd[i], eq.B @ Zdd[i] + eq.b
+                if self.compiled is not None:
+                    kinetic[i], potential[i] = self.compiled.energies[:2]
+                else:
+                    kinetic[i], potential[i] = self.energies(Q[i], Qd[i])
+                i += 1
+        if self.compiled is not None:
+            Q, Qd, Qdd, X, V, A, *_ = solve(self.kin.program, cm, Z, Zd, Zdd, Q[0])
+        else:
+            fr = cm.frames(Q)
+            X = cm.positions(Q, fr)
+            Vb, Ab = cm.twists(fr[2], Qd, Qdd)
+            V, A = cm.point_motion(X, Vb, Ab)
+        L = _rod_terms(cm, Z, Zd, Zdd)[0]
+        res = np.max(np.abs(cm.residual(Q, L, Z)[:, [r for r in range(cm.m) if cm.rows[r].kind != "driver"]]),
                      axis=1, initial=0.0)
         conv = np.where(cm.is_angle, 1.0 / self.model.angle_scale(), 1.0)
-        kres = KinematicsResult("time", sol.t, cm.coordinates, cm.is_angle, Q * conv, Qd * conv, Qdd * conv,
-                                cm.point_names, X, v, a, res, self.model.units.model_dump())
-        return DynamicsResult(kres, kinetic, potential, sol.y[-1])
+        kres = KinematicsResult("time", T, cm.coordinates, cm.is_angle, Q * conv, Qd * conv, Qdd * conv,
+                                cm.point_names, X, V, A, res, self.model.units.model_dump())
+        return DynamicsResult(kres, kinetic, potential, Y[-2], Y[-1], _loads(self, kres, Z / cm.driver_scale))
 
     def modes(self, at=None, h: float = 1e-6):
         """Natural frequencies (Hz, ascending) and mode shapes (k, k) about z = at (model units).
@@ -307,13 +501,13 @@ class Dynamics:
         cm = self.cm
         z0 = np.zeros(self.k) if at is None else np.asarray(at, dtype=float) * cm.driver_scale
         zd = np.zeros(self.k)
-        Mr, _, q0, *_ = self.reduced(0.0, z0, zd, np.zeros(cm.n))
+        Mr, _, q0, *_ = self.equations(0.0, z0, zd, np.zeros(cm.n))
         K = np.zeros((self.k, self.k))
         for i in range(self.k):
             e = np.zeros(self.k)
             e[i] = h
-            Fp = self.reduced(0.0, z0 + e, zd, q0)[1]
-            Fm = self.reduced(0.0, z0 - e, zd, q0)[1]
+            Fp = self.equations(0.0, z0 + e, zd, q0)[1]
+            Fm = self.equations(0.0, z0 - e, zd, q0)[1]
             K[:, i] = -(Fp - Fm) / (2 * h)
         K = 0.5 * (K + K.T)
         w2, shapes = eigh(K, Mr)
@@ -321,20 +515,49 @@ class Dynamics:
         return freq, shapes
 
 
-def inverse(model, times):
-    """Inverse dynamics along the drivers' motion: a LoadsResult whose efforts include
-    inertia and gravity (see the module docstring)."""
-    from .statics import LoadsResult, _equilibrium, _State
+def _mass_properties(model, cm) -> list:
+    """(body index, mass, centre of mass, inertia about it (3, 3)) of every body with
+    mass, a rod's mass lumped half at each end (parallel-axis theorem)."""
+    index = {b: i for i, b in enumerate(cm.body_names)}
+    props = {}
+    for name, b in model.bodies.items():
+        if b.mass is not None:
+            I = np.zeros((3, 3)) if b.inertia is None else np.array(
+                [[b.inertia[0], b.inertia[3], b.inertia[4]], [b.inertia[3], b.inertia[1], b.inertia[5]],
+                 [b.inertia[4], b.inertia[5], b.inertia[2]]])
+            props[name] = (b.mass, np.asarray(b.com, dtype=float), I)
+    for rod in model.constraints.values():
+        if rod.type != "rod" or rod.mass is None:
+            continue
+        for p in rod.between:
+            body = model.points[p].body
+            if body == model.ground:
+                continue
+            x = np.asarray(model.points[p].at, dtype=float)
+            m0, c0, I0 = props.get(body, (0.0, x, np.zeros((3, 3))))
+            mp = 0.5 * rod.mass
+            m = m0 + mp
+            c = (m0 * c0 + mp * x) / m
 
-    dyn = Dynamics(model)
-    kin, cm = dyn.kin, dyn.cm
-    res = kin.simulate(times)
+            def shift(mass, r):
+                return mass * (r @ r * np.eye(3) - np.outer(r, r))
+
+            props[body] = (m, c, I0 + shift(m0, c0 - c) + shift(mp, x - c))
+    return [(index[b], m, c, I) for b, (m, c, I) in props.items()]
+
+
+def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:
+    """Efforts, rod forces and reactions along a motion, inertia and gravity included
+    (d'Alembert), with the drivers at values (N, k), model units."""
+    from .statics import _equilibrium, _State
+
+    kin, cm, model = dyn.kin, dyn.cm, dyn.model
     to_k = np.where(cm.is_angle, model.angle_scale(), 1.0)
     Q, Qd, Qdd = res.q * to_k, res.qd * to_k, res.qdd * to_k
     R, t, S = fr = cm.frames(Q)
     X = cm.positions(Q, fr)
-    c = kin._time.sched(res.values)[0] / cm.driver_scale
-    wrenches, deflection, moments = applied_wrenches(kin, res.q, S, {d: c[:, k] for k, d in enumerate(cm.driver_names)})
+    wrenches, deflection, moments = applied_wrenches(kin, res.q, S, {d: values[:, k] for k, d in
+                                                                     enumerate(cm.driver_names)})
     _, bodies = dyn._com_terms(Q, Qd, Qdd)
     for b, m, x, v, a, w, al, Ig in bodies:        # d'Alembert: minus mass times acceleration, and gravity
         F = dyn.unit * m * (dyn.gravity[None] - a)
@@ -342,11 +565,15 @@ def inverse(model, times):
         wrenches.append((b, x, F, T))
     V, _ = cm.twists(S, Qd)
     vel, _ = cm.point_motion(X, V, np.zeros_like(V))
-    for i in range(len(res)):                      # springs, dampers and force laws, sample by sample
-        els, _ = dyn.element_wrenches(res.values[i], Q[i], Qd[i], X[i:i + 1], vel[i:i + 1], S[i:i + 1])
-        for b, p, F, T in els:
-            Fi, Ti = np.zeros((len(res), 3)), np.zeros((len(res), 3))
-            Fi[i], Ti[i] = F[0], T[0]
-            wrenches.append((b, p, Fi, Ti))
-    effort, force, reaction, _ = _equilibrium(kin, _State(Q, R, t, S, X), wrenches)
+    elements, laws, _ = dyn.element_wrenches(res.values, Q, Qd, X, vel, S)
+    effort, force, reaction, _ = _equilibrium(kin, _State(Q, R, t, S, X), wrenches + elements + laws)
     return LoadsResult(res, deflection, moments, effort, force, reaction, model.units.model_dump())
+
+
+def inverse(model, times) -> LoadsResult:
+    """Inverse dynamics along the drivers' motion: a LoadsResult whose efforts include
+    inertia and gravity (see the module docstring)."""
+    dyn = Dynamics(model)
+    res = dyn.kin.simulate(times)
+    values = dyn.kin._time.sched(res.values)[0] / dyn.cm.driver_scale
+    return _loads(dyn, res, values)

@@ -43,10 +43,13 @@ class Units(Strict):
 
 
 class _Limits(Strict):
-    """Optional stops of a tree joint: ``min`` and ``max`` of its coordinate."""
+    """Optional stops of a tree joint: ``min`` and ``max`` of its coordinate, and the
+    coefficient of ``restitution`` of an impact on them in forward dynamics (0: the
+    joint comes to rest on the stop; 1: elastic; default 0.5)."""
 
     min: Num | None = None
     max: Num | None = None
+    restitution: float = Field(0.5, ge=0.0, le=1.0)
 
     @model_validator(mode="after")
     def _ordered(self):
@@ -140,10 +143,13 @@ class _Between(Strict):
 
 
 class Rod(_Between):
-    """Spherical joints at both ends (SS): one distance equation."""
+    """Spherical joints at both ends (SS): one distance equation.  An optional
+    ``mass`` is lumped half at each end in dynamics (the rod stays massless in
+    the equations, as in MBS min)."""
 
     type: Literal["rod"]
     length: PosNum | None = None
+    mass: PosNum | None = None
 
 
 class Spherical(_Between):
