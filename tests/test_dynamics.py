@@ -145,3 +145,85 @@ def test_bad_dynamics_input(patch, location):
     with pytest.raises(al.ModelError) as e:
         al.model_from_dict(d)
     assert e.value.location == location
+
+
+# ---- joint stops ------------------------------------------------------------------------------
+def pendulum_on_stop(restitution, law=None, q0=0.0):
+    """A01 with a stop at -60 deg (the bar falls from horizontal, q = 0, onto it)."""
+    d = al.load(EXAMPLES / "iftomm" / "a01_pendulum.yaml").to_dict()
+    d["bodies"]["bar"]["joint"] |= {"min": -60.0, "restitution": restitution}
+    if law is not None:
+        d["drivers"]["swing"]["force"] = law
+    d["initial"] = {"bar": {"q": q0, "qd": 0.0}}
+    return al.model_from_dict(d)
+
+
+DROP = 9.81 * np.sin(np.radians(60.0))          # J: m g L sin 60, the energy the fall releases
+
+
+@pytest.mark.parametrize("route", ["auto", "general"])
+def test_elastic_stop_returns_the_bar_to_horizontal(route):
+    r = Dynamics(pendulum_on_stop(1.0), route).run(np.linspace(0.0, 1.5, 1501))
+    q = r.kinematics.q[:, 0]
+    assert q.min() >= -60.0 - 1e-6
+    first = np.argmax(q < -59.0)
+    assert abs(q[first:].max()) < 1e-4                # deg: back up to horizontal
+    E = r.kinetic + r.potential + r.dissipated
+    assert np.abs(E - E[0]).max() < 1e-7 and r.dissipated.max() < 1e-9
+
+
+@pytest.mark.parametrize("route", ["auto", "general"])
+def test_rebound_height_and_energy_lost_with_restitution(route):
+    """e = 0.5: the rebound keeps e^2 of the energy, so sin(peak) = -sin 60 (1 - e^2), and the
+    bounces die out (a geometric series of shorter flights) with the bar resting on the stop."""
+    e = 0.5
+    r = Dynamics(pendulum_on_stop(e), route).run(np.linspace(0.0, 4.0, 4001))
+    q, t = r.kinematics.q[:, 0], r.kinematics.values
+    hit = np.argmax(r.dissipated > 0)
+    assert np.isclose(r.dissipated[hit], (1 - e * e) * DROP, rtol=1e-6)
+    peak = q[hit:hit + 400].max()
+    assert np.isclose(peak, np.degrees(np.arcsin(-np.sin(np.radians(60.0)) * (1 - e * e))), atol=1e-3)
+    assert np.isclose(r.dissipated[-1], DROP, rtol=1e-6)          # all of it, at rest
+    assert np.abs(q[t > 3.0] + 60.0).max() < 1e-6
+    E = r.kinetic + r.potential + r.dissipated
+    assert np.abs(E - E[0]).max() < 1e-6
+
+
+def test_plastic_stop_holds_until_the_torque_lifts_the_bar():
+    """Resting on the stop (e = 0) under a torque 10 sin(pi t / 2) N m: the stop lets go when the
+    torque reaches m g L cos 60 = 4.905 N m, at t = (2 / pi) asin(0.4905) = 0.3263 s."""
+    law = {"type": "sine", "amplitude": 10.0, "frequency": 0.25}
+    r = Dynamics(pendulum_on_stop(0.0, law, q0=-60.0)).run(np.linspace(0.0, 0.6, 601))
+    q, t = r.kinematics.q[:, 0], r.kinematics.values
+    release = 2 / np.pi * np.arcsin(9.81 * 0.5 / 10.0)
+    assert np.abs(q[t < release] + 60.0).max() < 1e-9
+    lifted = t[np.argmax(q > -60.0 + 1e-6)]
+    assert release <= lifted < release + 0.005
+    assert q[-1] > -59.0
+    E = r.kinetic + r.potential + r.dissipated - r.applied
+    assert np.abs(E - E[0]).max() < 1e-6
+
+
+def test_initial_position_beyond_a_stop_is_bad_input():
+    with pytest.raises(al.ModelError) as e:
+        Dynamics(pendulum_on_stop(0.5, q0=-70.0)).run(np.linspace(0.0, 0.1, 3))
+    assert e.value.location == "bodies.bar.joint.min"
+
+
+def test_restitution_outside_zero_one_is_bad_input():
+    d = al.load(EXAMPLES / "iftomm" / "a01_pendulum.yaml").to_dict()
+    d["bodies"]["bar"]["joint"] |= {"min": -60.0, "restitution": 1.5}
+    with pytest.raises(al.ModelError) as e:
+        al.model_from_dict(d)
+    assert e.value.location == "bodies.bar.joint.restitution"
+
+
+def test_forward_efforts_equal_the_force_laws():
+    """Inverse dynamics of the forward motion gives back the applied efforts: the force law
+    where there is one (an independent route through the statics' equilibrium)."""
+    law = {"type": "sine", "amplitude": 3.0, "frequency": 1.0}
+    r = Dynamics(crank_rocker(law)).run(np.linspace(0.0, 0.5, 51))
+    t = r.kinematics.values
+    assert np.allclose(r.loads.effort["drive"], 3.0 * np.sin(2 * np.pi * t), atol=1e-6)
+    free = Dynamics(pendulum(theta0=-30.0)).run(np.linspace(0.0, 0.5, 51))
+    assert np.abs(free.loads.effort["swing"]).max() < 1e-9 * 9.81     # no force law: no effort

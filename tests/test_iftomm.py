@@ -125,3 +125,10 @@ def test_a03_andrews_work_energy_balance(andrews_run):
     balance = r.kinetic + r.potential - MOM * beta
     assert r.kinetic[-1] > 1.0                      # J
     assert np.abs(balance - balance[0]).max() < 1e-6 * np.abs(MOM * beta).max()   # 1.8e-8 measured
+
+
+def test_a03_andrews_applied_work_is_the_torques(andrews_run):
+    """energy.applied (the integrated power of the force law) = MOM (beta - beta_0)."""
+    k = andrews_run.kinematics
+    beta = k.q[:, list(k.coordinates).index("crank")]
+    assert np.allclose(andrews_run.applied, MOM * (beta - beta[0]), rtol=1e-7, atol=1e-9)

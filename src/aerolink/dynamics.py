@@ -175,9 +175,9 @@ class Dynamics:
             if cm.is_angle[j]:
                 w = tau[:, None] * S[:, j, :3]
                 out.extend([(b, -1, z3, w), (parent, -1, z3, -w)])
-            else:
+            else:                   # equal and opposite at one place (the global origin)
                 f = tau[:, None] * S[:, j, 3:]
-                out.extend([(b, -1, f, z3), (parent, -1, -f, z3)])
+                out.extend([(b, z3, f, z3), (parent, z3, -f, z3)])
 
         for el in model.elements.values():
             if el.type == "spring":
@@ -359,7 +359,7 @@ class Dynamics:
             Bj = eq.B[j]
             K = np.block([[eq.Mr, Bj[:, None]], [Bj[None, :], np.zeros((1, 1))]])
             x = np.linalg.solve(K, np.concatenate([eq.Fr, [-eq.b[j]]]))
-            return x[:k], x[k]
+            return x[:k], -x[k]             # the stop's force along q_j: Mr zdd = Fr + B_j^T lambda
 
         y = np.concatenate([z0, zd0, [0.0, 0.0]])
         q0 = self.equations(times[0], z0, zd0, guess[0]).q
@@ -390,7 +390,7 @@ class Dynamics:
                 raise SolveError(f"forward dynamics stopped: {e}", e.constraint, e.at) from None
             if sol.status < 0:
                 raise SolveError(f"forward dynamics stopped: {sol.message}")
-            segments.append((sol.t, sol.y, stuck))
+            segments.append((sol.t, np.reshape(sol.y, (len(y), -1)), stuck))
             if sol.status == 0:
                 break
             hit = next(i for i, te in enumerate(sol.t_events) if len(te))
@@ -548,7 +548,9 @@ def _mass_properties(model, cm) -> list:
 
 def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:
     """Efforts, rod forces and reactions along a motion, inertia and gravity included
-    (d'Alembert), with the drivers at values (N, k), model units."""
+    (d'Alembert), with the drivers at values (N, k), model units.  The efforts are
+    what each driver applies, force law or not (in a forward run: its force law,
+    or zero where it has none)."""
     from .statics import _equilibrium, _State
 
     kin, cm, model = dyn.kin, dyn.cm, dyn.model
@@ -565,8 +567,9 @@ def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:
         wrenches.append((b, x, F, T))
     V, _ = cm.twists(S, Qd)
     vel, _ = cm.point_motion(X, V, np.zeros_like(V))
-    elements, laws, _ = dyn.element_wrenches(res.values, Q, Qd, X, vel, S)
-    effort, force, reaction, _ = _equilibrium(kin, _State(Q, R, t, S, X), wrenches + elements + laws)
+    elements, _, _ = dyn.element_wrenches(res.values, Q, Qd, X, vel, S)
+    # the efforts are what the drivers apply: a forward run's force laws come out as efforts
+    effort, force, reaction, _ = _equilibrium(kin, _State(Q, R, t, S, X), wrenches + elements)
     return LoadsResult(res, deflection, moments, effort, force, reaction, model.units.model_dump())
 
 

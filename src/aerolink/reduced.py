@@ -263,7 +263,7 @@ def _compiled():
         """dy/dt of y = [z, zd, dissipated, applied] (k + k + 2), out as in equations,
         and its last entry: -1 or the op of a dead centre.  held >= 0: the
         coordinate held at a stop (a Lagrange multiplier keeps its rate zero; the
-        multiplier is out[-2])."""
+        multiplier, the stop's generalized force along that coordinate, is out[-2])."""
         k, n = DI[5], DI[6]
         z = y[:k].copy()
         zd = y[k:2 * k].copy()
@@ -286,7 +286,7 @@ def _compiled():
                 K[i, k] = K[k, i] = out[qo + 2 * n + i * n + held]
             r[k] = -out[qo + n + held]
         x = np.linalg.solve(K, r)
-        out[out.shape[0] - 2] = x[k] if held >= 0 else 0.0
+        out[out.shape[0] - 2] = -x[k] if held >= 0 else 0.0     # the stop's force along the held coordinate
         for i in range(k):
             yd[i] = zd[i]
             yd[k + i] = x[i]
