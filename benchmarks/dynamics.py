@@ -41,7 +41,6 @@ import importlib.util
 import math
 import os
 import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -93,7 +92,7 @@ def bench_aerolink(dyn: Dynamics, times, rtols, repeats):
         r = dyn.run(times, rtol)                         # warm-up at this tolerance
         runs = []
         for _ in range(repeats):
-            dt, r = bench_kin.timed(lambda: dyn.run(times, rtol))
+            dt, r = bench_kin.timed(lambda rtol=rtol: dyn.run(times, rtol))
             runs.append(dt)
         rows.append((rtol, min(runs), runs[0], float(np.abs(r.kinematics.coordinate("stick") - stick_ref).max())))
     return ref, t_ref, rows
@@ -183,7 +182,7 @@ def exudyn_settings(exu, t_end: float, h: float):
     s.show.statistics = False
     ti = s.timeIntegration
     ti.endTime = t_end
-    ti.numberOfSteps = int(round(t_end / h))
+    ti.numberOfSteps = round(t_end / h)
     ti.verboseMode = 0
     # solverType GeneralizedAlpha, spectralRadius 0.9, Newton tolerances: Exudyn's defaults
     return s
@@ -192,7 +191,7 @@ def exudyn_settings(exu, t_end: float, h: float):
 def exudyn_rigid(exu, L: Linkage):
     """Six rigid bodies (reference point at the centre of mass, design pose as reference, initial pose
     turned about the joint axis by q0), revolute joints, distance constraints, gravity, joint
-    TorsionalSpringDampers.  Returns (mbs, sensor, reader: sensor data -> stick angle deg)."""
+    TorsionalSpringDampers.  Returns (SystemContainer, mbs, sensor, reader: sensor data -> stick angle deg)."""
     from exudyn.itemInterface import SensorBody
     from exudyn.utilities import RigidBodyInertia
 
@@ -212,9 +211,9 @@ def exudyn_rigid(exu, L: Linkage):
         mbs.CreateRevoluteJoint(itemNumbers=[ground, b], position=list(o), axis=list(L.U[i]), show=False)
         if L.k[i] or L.d[i] or L.tau0[i]:
             if L.k[i] > 0:       # restoring torque -k (theta - offset): the constant part as an offset
-                extra = dict(offset=L.tau0[i] / L.k[i])
+                extra = {"offset": L.tau0[i] / L.k[i]}
             else:                # Exudyn's constant torque enters like the spring torque: -torque on the body
-                extra = dict(torque=-L.tau0[i])
+                extra = {"torque": -L.tau0[i]}
             mbs.CreateTorsionalSpringDamper(itemNumbers=[ground, b], position=list(o), axis=list(L.U[i]),
                                             stiffness=L.k[i], damping=L.d[i], show=False, **extra)
     for a, c, length in L.rods:
@@ -240,14 +239,14 @@ def exudyn_rigid(exu, L: Linkage):
 def exudyn_tree(exu, L: Linkage):
     """An ObjectKinematicTree of six revolute links on the ground in the joint angles (link frames: joint
     origin, global axes at the design position), closed by DistanceConstraints; joint springs, dampers
-    and constant torques as the tree's P and D gains and joint force vector.  Returns (mbs, sensor, reader)."""
+    and constant torques as the tree's P and D gains and joint force vector.  Returns as exudyn_rigid."""
     from exudyn.itemInterface import (DistanceConstraint, MarkerKinematicTreeRigid, NodeGenericODE2,
                                       ObjectKinematicTree, SensorNode)
 
     axis_type = {(1, 0, 0): exu.JointType.RevoluteX, (0, 1, 0): exu.JointType.RevoluteY,
                  (0, 0, 1): exu.JointType.RevoluteZ}
     try:
-        types = [axis_type[tuple(int(round(c)) for c in u)] for u in L.U]
+        types = [axis_type[tuple(round(c) for c in u)] for u in L.U]
     except KeyError:
         raise RuntimeError("a joint axis is not a global axis (the kinematic tree takes only x, y, z)") from None
     n = len(L.names)
@@ -276,7 +275,7 @@ def exudyn_tree(exu, L: Linkage):
 
 def bench_exudyn(exu, build, L: Linkage, t_end: float, h: float):
     """(wall time of SolveDynamic, sensor times (N,), stick angle deg (N,)) or raise RuntimeError."""
-    SC, mbs, sensor, stick = build(exu, L)
+    _sc, mbs, sensor, stick = build(exu, L)         # the SystemContainer must outlive the solve
     s = exudyn_settings(exu, t_end, h)
     dt, ok = bench_kin.timed(lambda: mbs.SolveDynamic(s))
     if not ok:
@@ -328,7 +327,7 @@ def exudyn_section(m, q0: dict, T: float, hs, times, stick_ref, dyn: Dynamics):
                 continue
             got[label, h] = (t_ex, stick_ex, err)
             rows.append((tag, f"{dt:.3f}", f"{T / dt:.2f}x", f"{err:.1e}",
-                         f"1 run, {int(round(T / h))} steps, {t_ex.size} samples to t = {t_ex[-1]:g} s"))
+                         f"1 run, {round(T / h)} steps, {t_ex.size} samples to t = {t_ex[-1]:g} s"))
         if (label, hs[0]) in got:
             t_ex, stick_ex, err = got[label, hs[0]]
             line = (f"Exudyn {label} at h {hs[0]:g} vs aerolink reference: max |stick diff| {err:.1e} deg "
@@ -377,7 +376,7 @@ def main(argv=None) -> int:
     T = args.t_end
     m = model()
     dyn = Dynamics(m)
-    times = np.linspace(0.0, T, int(round(T / OUTPUT_DT)) + 1)
+    times = np.linspace(0.0, T, round(T / OUTPUT_DT) + 1)
     say(f"seed linkage with masses, gravity, hinge moments and a centring spring, released from 5 deg of stick; "
         f"{T:g} s simulated, stick sampled every {OUTPUT_DT:g} s")
     rows, checks = [], []

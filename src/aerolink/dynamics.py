@@ -97,6 +97,7 @@ class Dynamics:
 
         if route not in ("auto", "general"):
             raise ModelError("route", f"unknown route {route!r} (expected 'auto' or 'general')")
+        model, self.free = _with_free_coordinates(model)
         self.model = model
         self.kin = kin = Kinematics(model)
         cm = self.cm = kin.cm
@@ -179,7 +180,20 @@ class Dynamics:
                 f = tau[:, None] * S[:, j, 3:]
                 out.extend([(b, z3, f, z3), (parent, z3, -f, z3)])
 
+        bushings = [el for el in model.elements.values() if el.type == "bushing"]
+        if bushings:
+            R, tt, _ = cm.frames(q)
+            Vb, _ = cm.twists(S, qd)
+        for el in bushings:
+            ia, ib, xb, x, xd, Ra, Jinv = _bushing(cm, model, el, R, tt, Vb)
+            f = x @ np.asarray(el.stiffness).T + xd @ np.asarray(el.damping).T
+            F = np.einsum("Nij,Nj->Ni", Ra, f[:, :3])
+            M = np.einsum("Nij,Nkj,Nk->Ni", Ra, Jinv, f[:, 3:])
+            elements.extend([(ib, xb, -F, -M), (ia, xb, F, M)])
+            power += np.einsum("Ni,ij,Nj->N", xd, np.asarray(el.damping), xd)
         for el in model.elements.values():
+            if el.type == "bushing":
+                continue
             if el.type == "spring":
                 p, r = point[el.between[0]], point[el.between[1]]
                 d = X[:, p] - X[:, r]
@@ -242,7 +256,10 @@ class Dynamics:
             E -= self.unit * m * self.gravity @ (x - c)
         point = {p: i for i, p in enumerate(cm.point_names)}
         for el in model.elements.values():
-            if el.type == "spring":
+            if el.type == "bushing":
+                x = _bushing(cm, model, el, R, tt, np.zeros((1, len(cm.body_names), 6)))[3][0]
+                E += 0.5 * x @ np.asarray(el.stiffness) @ x
+            elif el.type == "spring":
                 p, r = point[el.between[0]], point[el.between[1]]
                 L = np.linalg.norm(X[0, p] - X[0, r])
                 L0 = el.free_length if el.free_length is not None else model.design_distance(*el.between)
@@ -515,6 +532,79 @@ class Dynamics:
         return freq, shapes
 
 
+def _with_free_coordinates(model):
+    """The model with a coordinate driver on each coordinate that neither the
+    constraints nor the drivers fix (e.g. a loop opened by a bushing or a spring in
+    place of a rod), so that forward dynamics takes it as an independent
+    coordinate; and the names of those coordinates.  Picked greedily in body
+    order by the rank of the Jacobian at the design position."""
+    from .compiled import compile_model
+    from .model import model_from_dict
+    from .structure import analyse, independent_rows
+
+    cm = compile_model(model)
+    st = analyse(cm, model)
+    if st.dof_with_drivers <= 0:
+        return model, ()
+    J = cm.jacobian(np.zeros((1, cm.n)))[0]
+    _, _, basis = independent_rows(J, st.kept_rows, cm.size)
+    E = np.eye(cm.n)
+    kept, _, _ = independent_rows(E, range(cm.n), 1.0, basis)
+    d = model.to_dict()
+    used = set(d["bodies"]) | {model.ground} | {n for sec in ("points", "constraints", "drivers", "surfaces",
+                                                              "loads", "elements") for n in d.get(sec, {})}
+    free = []
+    for j in kept:
+        body = cm.coordinates[j]
+        name = f"free_{body}"
+        while name in used:
+            name += "_"
+        used.add(name)
+        d.setdefault("drivers", {})[name] = {"coordinate": body, "motion": {"type": "constant", "value": 0.0}}
+        free.append(body)
+    return model_from_dict(d), tuple(free)
+
+
+def _jl_inv(th):
+    """Inverse of the left Jacobian of SO(3) at rotation vectors th (N, 3): (N, 3, 3),
+    d theta = J^-1 d phi for a small rotation d phi applied on the left."""
+    a = np.linalg.norm(th, axis=1)
+    K = np.zeros((len(th), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -th[:, 2], th[:, 1], -th[:, 0]
+    K -= np.transpose(K, (0, 2, 1))
+    small = a < 1e-4
+    safe = np.where(small, 1.0, a)
+    c = np.where(small, 1.0 / 12.0 + a * a / 720.0,
+                 1.0 / safe ** 2 - (1.0 + np.cos(safe)) / (2.0 * safe * np.sin(safe)))
+    return np.eye(3) - 0.5 * K + c[:, None, None] * K @ K
+
+
+def _bushing(cm, model, el, R, t, V):
+    """A bushing's state at N configurations: body indices (A, B; -1 for the ground),
+    B's point (N, 3), deflection x = (u, theta) (N, 6) and its rate (N, 6) in A's
+    axes, A's rotation (N, 3, 3) and J_l^-1(theta) (N, 3, 3)."""
+    from scipy.spatial.transform import Rotation
+
+    N = R.shape[0]
+    index = {b: i for i, b in enumerate(cm.body_names)} | {model.ground: -1}
+    ia, ib = index[el.bodies[0]], index[el.bodies[1]]
+
+    def frame(i):
+        if i < 0:
+            return np.broadcast_to(np.eye(3), (N, 3, 3)), np.zeros((N, 3)), np.zeros((N, 3)), np.zeros((N, 3))
+        return R[:, i], t[:, i], V[:, i, :3], V[:, i, 3:]
+
+    (Ra, ta, wa, va), (Rb, tb, wb, vb) = frame(ia), frame(ib)
+    P = np.asarray(el.at, dtype=float)
+    xa, xb = Ra @ P + ta, Rb @ P + tb
+    u = np.einsum("Nji,Nj->Ni", Ra, xb - xa)
+    th = Rotation.from_matrix(np.einsum("Nji,Njk->Nik", Ra, Rb)).as_rotvec()
+    Jinv = _jl_inv(th)
+    ud = np.einsum("Nji,Nj->Ni", Ra, (vb + np.cross(wb, xb)) - (va + np.cross(wa, xb)))
+    thd = np.einsum("Nij,Nkj,Nk->Ni", Jinv, Ra, wb - wa)
+    return ia, ib, xb, np.hstack([u, th]), np.hstack([ud, thd]), Ra, Jinv
+
+
 def _mass_properties(model, cm) -> list:
     """(body index, mass, centre of mass, inertia about it (3, 3)) of every body with
     mass, a rod's mass lumped half at each end (parallel-axis theorem)."""
@@ -577,6 +667,9 @@ def inverse(model, times) -> LoadsResult:
     """Inverse dynamics along the drivers' motion: a LoadsResult whose efforts include
     inertia and gravity (see the module docstring)."""
     dyn = Dynamics(model)
+    if dyn.free:
+        raise ModelError("drivers", "inverse dynamics needs every freedom driven; the drivers leave "
+                         f"{', '.join(dyn.free)} free")
     res = dyn.kin.simulate(times)
     values = dyn.kin._time.sched(res.values)[0] / dyn.cm.driver_scale
     return _loads(dyn, res, values)

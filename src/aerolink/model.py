@@ -27,9 +27,9 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal, Union
 
 import numpy as np
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import BeforeValidator, Field, ValidationError, field_validator, model_validator
 
-from ._schema import Axis, FrozenDict, Name, Num, PosNum, Strict, Vec3
+from ._schema import Axis, FrozenDict, Name, Num, PosNum, Strict, Vec3, _real
 from .errors import ModelError
 from .motion import Motion
 from .units import ANGLE_UNITS
@@ -243,7 +243,57 @@ class TorsionSpring(Strict):
     free_play: Num = 0.0
 
 
-Element = Annotated[Union[Spring, TorsionSpring], Field(discriminator="type")]
+def _six_by_six(v):
+    """Six numbers (a diagonal) or six rows of six, as a 6x6 tuple of tuples."""
+    if isinstance(v, (list, tuple)) and len(v) == 6:
+        if all(isinstance(r, (list, tuple)) and len(r) == 6 for r in v):
+            return tuple(tuple(_real(x) for x in r) for r in v)
+        if not any(isinstance(r, (list, tuple)) for r in v):
+            d = [_real(x) for x in v]
+            return tuple(tuple(d[i] if i == j else 0.0 for j in range(6)) for i in range(6))
+    raise ValueError("must be 6 numbers (a diagonal) or 6 rows of 6 numbers")
+
+
+Matrix6 = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_six_by_six)]
+
+
+class Bushing(Strict):
+    """A compliant connection (the seed's "compliant joint"): body B on body A
+    (``bodies: [A, B]``, either may be the ground) at ``at`` (global, design
+    position), with deflection x = (u, theta): u the displacement of B's point
+    from A's, theta the rotation vector of B relative to A, both in A's axes
+    (global axes at the design position).  Force and moment -(stiffness x +
+    damping dx/dt); ``stiffness`` and ``damping`` are 6 numbers (diagonal) or
+    6x6, in force per length, moment per rad (and force per rad, moment per
+    length off the diagonal blocks), times s for damping.  The stiffness must
+    be symmetric (elastic); its energy is 1/2 x^T K x.  In place of a loop
+    closure it opens the loop: forward dynamics then takes the freed
+    coordinates as independent ones."""
+
+    type: Literal["bushing"]
+    bodies: tuple[Name, Name]
+    at: Vec3
+    stiffness: Matrix6
+    damping: Matrix6 = tuple(tuple(0.0 for _ in range(6)) for _ in range(6))
+
+    @field_validator("bodies", mode="before")
+    @classmethod
+    def _pair(cls, v):
+        if not isinstance(v, (list, tuple)) or len(v) != 2:
+            raise ValueError(f"must be two bodies [A, B], got {v!r}")
+        return tuple(v)
+
+    @model_validator(mode="after")
+    def _symmetric(self):
+        K = np.asarray(self.stiffness)
+        if not np.allclose(K, K.T, rtol=0.0, atol=1e-9 * max(abs(K).max(), 1e-300)):
+            raise ValueError("the stiffness must be symmetric")
+        if self.bodies[0] == self.bodies[1]:
+            raise ValueError("connects a body to itself")
+        return self
+
+
+Element = Annotated[Union[Spring, TorsionSpring, Bushing], Field(discriminator="type")]
 
 
 class Initial(Strict):
@@ -496,6 +546,10 @@ def _check_references(m: Model) -> None:
                     raise ModelError(f"{loc}.between", f"unknown point '{x}'")
             if el.free_length is None and m.design_distance(*el.between) <= 1e-9 * size:
                 raise ModelError(f"{loc}.between", "the points coincide; give 'free_length'")
+        elif el.type == "bushing":
+            for x in el.bodies:
+                if x != m.ground and x not in m.bodies:
+                    raise ModelError(f"{loc}.bodies", f"unknown body '{x}'")
         else:
             if el.coordinate not in m.bodies or m.bodies[el.coordinate].joint.type == "fixed":
                 raise ModelError(f"{loc}.coordinate", f"'{el.coordinate}' is not a body with a coordinate")
@@ -518,7 +572,8 @@ def _check_references(m: Model) -> None:
 
 
 # ---- building models ---------------------------------------------------------------
-_TAGS = {"revolute", "prismatic", "fixed", "rod", "spherical", "sine", "smooth_ramp", "table", "constant"}
+_TAGS = {"revolute", "prismatic", "fixed", "rod", "spherical", "sine", "smooth_ramp", "table", "constant", "spring",
+         "torsion_spring", "bushing"}
 
 
 def _location(loc: tuple) -> str:
@@ -526,7 +581,7 @@ def _location(loc: tuple) -> str:
     parts = []
     for i, p in enumerate(loc):
         prev = loc[i - 1] if i else None
-        tagged = prev in ("joint", "motion") or (i == 2 and loc[0] == "constraints")
+        tagged = prev in ("joint", "motion") or (i == 2 and loc[0] in ("constraints", "elements"))
         if tagged and p in _TAGS:
             continue
         if p == "[key]":   # a bad mapping key: the location is the mapping itself

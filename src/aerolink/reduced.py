@@ -310,7 +310,7 @@ class Compiled:
 
     @classmethod
     def build(cls, dyn) -> "Compiled | None":
-        if dyn.kin.program is None:
+        if dyn.kin.program is None or any(el.type == "bushing" for el in dyn.model.elements.values()):
             return None
         return cls(dyn)
 
