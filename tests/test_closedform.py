@@ -827,3 +827,16 @@ def test_rod_end_on_a_bracket_fixed_to_the_solved_body_is_closed_form():
     values = np.linspace(0.0, 2 * math.pi, 25)
     assert_same(aerolink.sweep(model, "drive", values, method="closed-form"),
                 aerolink.sweep(model, "drive", values, method="newton"))
+
+
+@pytest.mark.parametrize("method", ["auto", "newton"])
+def test_parallelogram_singular_position_stops_rather_than_switch_branch(method):
+    """IFToMM A02 driven through its singular position (every link horizontal, where the
+    parallelogram and anti-parallelogram branches cross; the RSSR terms a = b = d = 0): the
+    crank is at 45 - 60 sin(pi t) deg, horizontal at t = asin(0.75) / pi = 0.269947 s."""
+    d = aerolink.load(ROOT / "examples" / "iftomm" / "a02_four_bar.yaml").to_dict()
+    d["drivers"]["swing"]["motion"] = {"type": "sine", "amplitude": -60, "frequency": 0.5}
+    with pytest.raises(aerolink.SolveError) as e:
+        aerolink.simulate(aerolink.model_from_dict(d), np.linspace(0.0, 1.0, 1001), method=method)
+    assert e.value.constraint in ("coupler1", "coupler2")
+    assert abs(e.value.at - np.arcsin(0.75) / np.pi) < 1e-4

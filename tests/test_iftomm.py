@@ -132,3 +132,40 @@ def test_a03_andrews_applied_work_is_the_torques(andrews_run):
     k = andrews_run.kinematics
     beta = k.q[:, list(k.coordinates).index("crank")]
     assert np.allclose(andrews_run.applied, MOM * (beta - beta[0]), rtol=1e-7, atol=1e-9)
+
+
+# ---- A02 N-four-bar (N = 2) -----------------------------------------------------------------
+# All three cranks turn together (two parallelograms): T = 3/2 phi'^2, V = 3.5 g sin(phi)
+# (cranks: 1 kg, 1/3 kg m^2 about the pivot, centre at 0.5 m; couplers: 1 kg translating at
+# the crank tips), so 3 phi'' = -3.5 g cos(phi), from phi = 45 deg at rest.
+def a02_reference(times):
+    from scipy.integrate import solve_ivp
+
+    sol = solve_ivp(lambda t, y: [y[1], -3.5 * 9.81 * np.cos(y[0]) / 3.0], (times[0], times[-1]),
+                    [np.pi / 4, 0.0], t_eval=times, rtol=1e-12, atol=1e-12)
+    return sol.y[0]
+
+
+def test_a02_rigid_stops_at_the_first_singular_position():
+    """The branches cross where every link is horizontal: aerolink stops there (exit 3) rather
+    than continue on the anti-parallelogram branch.  Time to fall from 45 deg to 0 from
+    energy: t* = integral_0^{pi/4} dphi / sqrt(7 g / 3 (sin 45 - sin phi))."""
+    from scipy.integrate import quad
+
+    t_star = quad(lambda p: 1.0 / np.sqrt(7 * 9.81 / 3 * (np.sin(np.pi / 4) - np.sin(p))), 0.0, np.pi / 4)[0]
+    with pytest.raises(al.SolveError) as e:
+        Dynamics(al.load(IFTOMM / "a02_four_bar.yaml")).run(np.linspace(0.0, 1.0, 101))
+    assert e.value.constraint == "coupler1"
+    assert abs(e.value.at - t_star) < 5e-5           # s (0.4195139 against 0.4195389)
+
+
+def test_a02_compliant_couplers_pass_the_singular_positions():
+    times = np.linspace(0.0, 1.0, 101)
+    r = Dynamics(al.load(IFTOMM / "a02_four_bar_compliant.yaml")).run(times)
+    q = r.kinematics.q
+    phi = np.radians(45.0 + q[:, 0])
+    assert phi.min() < -1.0                          # through the horizontal, down past -57 deg
+    assert np.abs(phi - a02_reference(times)).max() < 0.01        # rad, couplers of 1e6 N/m
+    assert np.abs(q[:, 1] - q[:, 0]).max() < 2.0 and np.abs(q[:, 2] - q[:, 0]).max() < 2.0   # deg: parallelogram
+    E = r.kinetic + r.potential
+    assert np.abs(E - E[0]).max() < 1e-6 * np.abs(r.potential).max()

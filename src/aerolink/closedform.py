@@ -12,6 +12,14 @@ compiles to machine code (cached on disk after the first call):
   (a linear actuator), so that its length L(t) varies;
 - a prismatic coordinate closed by one rod: ``s^2 + 2 (u.c) s + |c|^2 - L^2 = 0``.
 
+A singular position of an RSSR loop, where ``a = b = 0`` and the two branches
+cross (the parallelogram four-bar with every link aligned), is reported like a
+dead centre: the sign that keeps the branch would jump to the other branch
+there.  It is seen as the direction of ``(a, b)`` turning by more than 120 deg
+from one sample (or the starting configuration) to the next, or, on the way
+there, as the rod standing normal to the moved point's path to within 1e-4
+(cosine), where the rates would be 0 / 0.
+
 Velocities and accelerations follow by differentiating each block's equation
 (``e . (v_P - v_Q) = L L'`` and its derivative), in the same order.  Every
 block keeps its design branch for good: the root's sign never changes, and a
@@ -229,6 +237,57 @@ def _kernel_source():
         tmp = np.empty(3)
         vQ = np.empty(3)
         aQ = np.empty(3)
+        # the RSSR terms (a, b) at q_start: a block whose (a, b) turns over between
+        # samples has passed through a singular position (a = b = 0, where the two
+        # branches cross); the fixed branch sign would jump to the other branch
+        abp = np.zeros((nops, 2))
+        if G == 1:
+            for i in range(nops):
+                kind, b, j, pp, qq = ops[i, 0], ops[i, 1], ops[i, 2], ops[i, 4], ops[i, 5]
+                pa = parent[b] if parent[b] >= 0 else nb
+                if kind == -1:
+                    for x in range(3):
+                        t[b, x] = t[pa, x]
+                        for y in range(3):
+                            R[b, x, y] = R[pa, x, y]
+                    continue
+                for x in range(3):
+                    ug[x] = R[pa, x, 0] * axis[0, b, 0] + R[pa, x, 1] * axis[0, b, 1] + R[pa, x, 2] * axis[0, b, 2]
+                    og[x] = (R[pa, x, 0] * origin[0, b, 0] + R[pa, x, 1] * origin[0, b, 1]
+                             + R[pa, x, 2] * origin[0, b, 2] + t[pa, x])
+                if kind == 1:
+                    fb = pbody[qq] if pbody[qq] >= 0 else nb
+                    for x in range(3):
+                        P0[x] = (R[pa, x, 0] * pat[0, pp, 0] + R[pa, x, 1] * pat[0, pp, 1]
+                                 + R[pa, x, 2] * pat[0, pp, 2] + t[pa, x])
+                        Qx[x] = R[fb, x, 0] * pat[0, qq, 0] + R[fb, x, 1] * pat[0, qq, 1] + R[fb, x, 2] * pat[0, qq, 2] + t[fb, x]
+                    r0, r1, r2 = P0[0] - og[0], P0[1] - og[1], P0[2] - og[2]
+                    ur = ug[0] * r0 + ug[1] * r1 + ug[2] * r2
+                    p0, p1, p2 = r0 - ug[0] * ur, r1 - ug[1] * ur, r2 - ug[2] * ur
+                    w0 = ug[1] * r2 - ug[2] * r1
+                    w1 = ug[2] * r0 - ug[0] * r2
+                    w2 = ug[0] * r1 - ug[1] * r0
+                    c0, c1, c2 = og[0] + ug[0] * ur - Qx[0], og[1] + ug[1] * ur - Qx[1], og[2] + ug[2] * ur - Qx[2]
+                    abp[i, 0] = 2.0 * (c0 * p0 + c1 * p1 + c2 * p2)
+                    abp[i, 1] = 2.0 * (c0 * w0 + c1 * w1 + c2 * w2)
+                qj = q_start[j]
+                if joint[b] == 0:
+                    ss, cc_ = np.sin(qj), np.cos(qj)
+                    for x in range(3):
+                        for y in range(3):
+                            rot[x, y] = (1.0 if x == y else 0.0) + ss * skew2[0, b, 0, x, y] + (1.0 - cc_) * skew2[0, b, 1, x, y]
+                    for x in range(3):
+                        for y in range(3):
+                            R[b, x, y] = R[pa, x, 0] * rot[0, y] + R[pa, x, 1] * rot[1, y] + R[pa, x, 2] * rot[2, y]
+                    for x in range(3):
+                        tmp[x] = origin[0, b, x] - (rot[x, 0] * origin[0, b, 0] + rot[x, 1] * origin[0, b, 1] + rot[x, 2] * origin[0, b, 2])
+                    for x in range(3):
+                        t[b, x] = t[pa, x] + R[pa, x, 0] * tmp[0] + R[pa, x, 1] * tmp[1] + R[pa, x, 2] * tmp[2]
+                else:
+                    for x in range(3):
+                        t[b, x] = t[pa, x] + ug[x] * qj
+                        for y in range(3):
+                            R[b, x, y] = R[pa, x, y]
         for n in range(N):
             g = n if G > 1 else 0
             if G > 1:                                            # every sample its own linkage
@@ -300,9 +359,15 @@ def _kernel_source():
                         aa = 2.0 * (c0 * p0 + c1 * p1 + c2 * p2)
                         bb = 2.0 * (c0 * w0 + c1 * w1 + c2 * w2)
                         dd = Lr * Lr - (c0 * c0 + c1 * c1 + c2 * c2) - (p0 * p0 + p1 * p1 + p2 * p2)
-                        k_ = dd / np.hypot(aa, bb)
+                        hb = np.hypot(aa, bb)
+                        k_ = dd / hb if hb > 0.0 else np.inf
                         ratio[n, i] = abs(k_)
-                        if abs(k_) > 1.0:
+                        if G == 1:
+                            hp = np.hypot(abp[i, 0], abp[i, 1])
+                            if hp > 0.0 and aa * abp[i, 0] + bb * abp[i, 1] < -0.5 * hb * hp:
+                                k_ = np.inf                      # through a singular position
+                            abp[i, 0], abp[i, 1] = aa, bb
+                        if not abs(k_) <= 1.0:
                             if G == 1:
                                 return n, i
                             bad = True
@@ -341,6 +406,10 @@ def _kernel_source():
                     vy = v0[pa, 1] + w[pa, 2] * P0x - w[pa, 0] * P0z
                     vz = v0[pa, 2] + w[pa, 0] * P0y - w[pa, 1] * P0x
                     den = ex * dPx + ey * dPy + ez * dPz
+                    if kind == 1 and G == 1 and abs(den) <= 1e-4 * np.sqrt(
+                            (ex * ex + ey * ey + ez * ez) * (dPx * dPx + dPy * dPy + dPz * dPz)):
+                        ratio[n, i] = 1.0                        # the rod is normal to the point's path
+                        return n, i
                     qdj = (Lr * Lrd - (ex * (vx - vQ[0]) + ey * (vy - vQ[1]) + ez * (vz - vQ[2]))) / den
                     vx += dPx * qdj
                     vy += dPy * qdj

@@ -297,7 +297,7 @@ class Dynamics:
     def _dead_centre(self, op, z) -> ToggleError:
         rod = self.cm.rod_names[self.kin.program.ops[op, 3]]
         at = ", ".join(f"{d} = {v:.6g}" for d, v in zip(self.cm.driver_names, np.asarray(z) / self.cm.driver_scale))
-        return ToggleError(f"the linkage reaches a dead centre of rod {rod} at {at}", rod)
+        return ToggleError(f"the linkage reaches a dead centre or singular position of rod {rod} (tried {at})", rod)
 
     def energies(self, q, qd) -> tuple[float, float]:
         """Kinetic and potential energy (force x length) at one configuration."""
@@ -387,7 +387,8 @@ class Dynamics:
         t, stuck, segments, impacts = times[0], None, [], 0
         while True:
             todo = times[times > t] if segments else times[times >= t]
-            rhs, q_of, multiplier = self._integrand(stuck, stops, eq_at, accel)
+            failure = []
+            rhs, q_of, multiplier = self._integrand(stuck, stops, eq_at, accel, failure)
             events = []
             for i, (j, bound, side, _, _) in enumerate(stops):
                 if i != stuck:
@@ -430,13 +431,31 @@ class Dynamics:
             stuck = which if rebound == 0.0 else None
         return self._result(segments, stops, seen)
 
-    def _integrand(self, stuck, stops, eq_at, accel):
+    def _beyond(self, e: SolveError, t: float, failure: list) -> np.ndarray:
+        """NaN rates for a trial state the linkage cannot take; once the integrator has
+        closed in on the dead centre (a good state within 1e-9 s), the error itself."""
+        failure[:1] = [e]
+        if len(failure) > 1:
+            t_ok, y_ok = failure[1]
+            if abs(t - t_ok) < 1e-9:
+                at = ", ".join(f"{d} = {v:.6g}" for d, v in zip(self.cm.driver_names, y_ok[:self.k] / self.cm.driver_scale))
+                raise type(e)(f"the linkage reaches a dead centre or singular position of rod {e.constraint} at "
+                              f"t = {t_ok:.9g} s ({at})", e.constraint, float(t_ok))
+        return np.full(2 * self.k + 2, np.nan)
+
+    def _integrand(self, stuck, stops, eq_at, accel, failure):
         """rhs(t, y), q_of(t, y) and multiplier(t, y) for one segment of the integration:
-        the compiled route in one call per evaluation, else the general equations."""
+        the compiled route in one call per evaluation, else the general equations.  A
+        state the linkage cannot take (beyond a dead centre) gives NaN rates, so that
+        the integrator rejects the step; failure keeps the error and the last good (t, y)."""
         c, k = self.compiled, self.k
         if c is None:
             def rhs(t, y):
-                eq = eq_at(t, y)
+                try:
+                    eq = eq_at(t, y)
+                except SolveError as e:     # a trial state beyond a dead centre: the step is rejected
+                    return self._beyond(e, t, failure)
+                failure[1:] = [(t, y)]
                 zdd, _ = accel(eq, stuck)
                 return np.concatenate([y[k:2 * k], zdd, [eq.power_dissipated, eq.power_applied]])
 
@@ -448,8 +467,10 @@ class Dynamics:
 
         def rhs(t, y):
             yd = c.derivative(y, self.force_laws(t) if laws else zero, held)
-            if c.status >= 0:
-                raise self._dead_centre(c.status, y[:k])
+            if c.status >= 0:               # a trial state beyond a dead centre: the step is rejected
+                return self._beyond(self._dead_centre(c.status, y[:k]), t, failure)
+            if failure:
+                failure[1:] = [(t, y)]
             last[0], last[1] = t, y
             return yd
 
