@@ -67,8 +67,11 @@ def _parser() -> argparse.ArgumentParser:
     iv.add_argument("-o", "--output", metavar="OUT", help="write the columns to this .csv or .parquet file")
 
     dy = _timed(sub.add_parser("dynamics", help="forward dynamics with the drivers released (or their force laws)"))
-    dy.add_argument("--rtol", type=float, default=1e-9, metavar="R", help="integrator tolerance (default 1e-9)")
-    dy.add_argument("--stiff", action="store_true", help="use the implicit Radau integrator")
+    dy.add_argument("--rtol", type=float, default=1e-8, metavar="R",
+                    help="integrator relative tolerance (default 1e-8: positions to about 1e-7 relative)")
+    dy.add_argument("--method", choices=["DOP853", "RK45", "Radau", "BDF", "LSODA"], default="DOP853",
+                    help="scipy.integrate.solve_ivp method (default DOP853; Radau or BDF for stiff models)")
+    dy.add_argument("--stiff", action="store_true", help="same as --method Radau")
     dy.add_argument("-o", "--output", metavar="OUT", help="write the columns to this .csv or .parquet file")
 
     mo = sub.add_parser("modes", help="natural frequencies about a position, drivers free")
@@ -356,7 +359,7 @@ def _run_dynamics(args, model) -> int:
     else:
         if not (math.isfinite(args.rtol) and 0 < args.rtol < 1):
             raise ModelError("--rtol", f"must be between 0 and 1, got {args.rtol:g}")
-        res = Dynamics(model).run(times, args.rtol, "Radau" if args.stiff else "DOP853")
+        res = Dynamics(model).run(times, args.rtol, "Radau" if args.stiff else args.method)
         cols = res.columns()
     if args.output:
         with TableWriter(args.output) as out:
