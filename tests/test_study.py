@@ -7,6 +7,7 @@ import pytest
 import yaml
 
 import aerolink as al
+from aerolink import statics
 from aerolink.cli import main
 from aerolink.study import StudyFile, run_study
 
@@ -139,3 +140,92 @@ def test_transmission_response_equals_the_variant_by_hand():
     mu = np.degrees(np.arcsin(np.abs(np.einsum("ni,ni->n", C - D, w)) /
                               (np.linalg.norm(C - D, axis=1) * np.linalg.norm(w, axis=1))))
     assert np.isclose(t["min(transmission:CD)"][i], mu.min(), atol=1e-9)
+
+
+def test_loads_responses_equal_the_statics_of_each_variant():
+    """max(force:CD) and effort@10 of a sample equal aerolink loads on that variant built
+    as its own model (rod lengths fixed at nominal, then the CD tolerance)."""
+    study = dict(STUDY, samples=4, responses=["max(force:CD)", "effort:roll_input@10", "min(hinge_moment:right)"])
+    m = al.load(SEED)
+    t = run_study(m, StudyFile.model_validate(study)).table
+    for i in (0, 3):
+        ref = statics.loads(variant_model(m, t, i)[0], "roll_input", np.linspace(-10, 10, 21))
+        assert np.isclose(t["max(force:CD)"][i], ref.force["CD"].max(), rtol=1e-9)
+        assert np.isclose(t["effort:roll_input@10"][i], ref.effort["roll_input"][-1], rtol=1e-9)
+        assert np.isclose(t["min(hinge_moment:right)"][i], ref.hinge_moment["right"].min(), rtol=1e-9)
+
+
+FACTORIAL = {"travel": {"driver": "roll_input", "from": -10, "to": 10, "steps": 21},
+             "parameters": {"constraints.CD.length": {"levels": [-0.5, 0.0, 0.5]},
+                            "points.C.at": {"levels": [[0, 0, 0], [0, 0.4, 0]]}},
+             "responses": ["q:aileron_r@10"]}
+
+
+def test_full_factorial_rows_and_main_effects():
+    """Every combination of levels once; the first-order indices are the variances of the
+    level means (computed here from separately solved models) over the total variance."""
+    m = al.load(SEED)
+    res = run_study(m, StudyFile.model_validate(FACTORIAL))
+    t = res.table
+    assert res.summary["samples"] == 6 and res.summary["design"] == "factorial"
+    combos = {(round(float(a), 9), round(float(b), 9)) for a, b in zip(t["constraints.CD.length"], t["points.C.at.y"])}
+    assert combos == {(a, b) for a in (-0.5, 0.0, 0.5) for b in (0.0, 0.4)}
+    y = []
+    for L, dy in zip(t["constraints.CD.length"], t["points.C.at.y"]):
+        d = m.to_dict()
+        for rod in d["constraints"]:
+            d["constraints"][rod]["length"] = m.rod_length(rod)
+        d["constraints"]["CD"]["length"] = m.rod_length("CD") + L
+        d["points"]["C"]["at"] = (np.asarray(m.points["C"].at) + [0, dy, 0]).tolist()
+        y.append(al.sweep(al.model_from_dict(d), "roll_input", [10.0], method="newton").coordinate("aileron_r")[0])
+    y = np.array(y)
+    assert np.allclose(t["q:aileron_r@10"], y, atol=1e-9)
+    s = res.summary["responses"]["q:aileron_r@10"]["sobol_first"]
+    for path, col in (("constraints.CD.length", "constraints.CD.length"), ("points.C.at", "points.C.at.y")):
+        means = [y[t[col] == v].mean() for v in np.unique(t[col])]
+        assert np.isclose(s[path], np.var(means) / np.var(y), rtol=1e-9)
+    assert 0.99 < sum(s.values()) <= 1.0 + 1e-9          # nearly additive over these small offsets
+
+
+def test_sobol_indices_of_a_nearly_linear_response():
+    """For a response linear in independent inputs the first-order (and total) Sobol index of
+    each input is its squared standardised regression coefficient: two routes, one answer."""
+    study = dict(STUDY, samples=1024, design="sobol", responses=["q:aileron_r@10"])
+    s = run_study(al.load(SEED), StudyFile.model_validate(study)).summary["responses"]["q:aileron_r@10"]
+    first, total, src = s["sobol_first"], s["sobol_total"], s["src"]
+    assert set(first) == set(src)
+    for k in src:
+        assert abs(first[k] - src[k] ** 2) < 0.03, (k, first[k], src[k] ** 2)
+        assert abs(total[k] - src[k] ** 2) < 0.03, (k, total[k], src[k] ** 2)
+    assert abs(sum(first.values()) - 1.0) < 0.05
+
+
+@pytest.mark.parametrize("patch, message", [
+    ({"parameters": {"constraints.CD.length": {"tolerance": 0.5, "levels": [0, 1]}}}, "either a 'tolerance' or"),
+    ({"design": "sobol", "samples": 100}, "power of 2"),
+    ({"design": "factorial"}, "needs 'levels'"),
+    ({"parameters": {"constraints.CD.length": {"levels": [0, 1]}, "points.C.at": {"tolerance": 0.3}}}, "'levels' make"),
+    ({"parameters": {"points.C.at": {"levels": [0, 1]}}, "samples": None}, "parameters.points.C.at.levels"),
+    ({"responses": ["max(force:ZZ)"]}, "unknown column"),
+])
+def test_bad_designs(tmp_path, capsys, patch, message):
+    p = tmp_path / "s.yaml"
+    p.write_text(yaml.safe_dump(STUDY | patch))
+    assert main(["study", str(SEED), str(p), "-o", str(tmp_path / "o.parquet")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_model_report_carries_the_study(tmp_path):
+    """aerolink report --study: the model report gains the study's histograms and a tornado
+    chart with the factorial design's first-order Sobol indices beside the regression ones."""
+    import re
+
+    p = tmp_path / "f.yaml"
+    p.write_text(yaml.safe_dump(FACTORIAL))
+    out = tmp_path / "r.html"
+    assert main(["report", str(SEED), "-o", str(out), "--t-end", "0.5", "--study", str(p)]) == 0
+    text = out.read_text(encoding="utf-8")
+    assert "<h2>Tolerance study</h2>" in text and 'id="hist0"' in text and 'id="tornado0"' in text
+    assert "first-order Sobol index" in text and "factorial design" in text
+    assert not re.search(r"<script[^>]+src=", text)

@@ -61,6 +61,8 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("-o", "--output", required=True, metavar="OUT.html")
     rp.add_argument("--t-end", type=float, default=2.0, metavar="T", help="simulated time, s (default 2)")
     rp.add_argument("--dt", type=float, default=0.02, metavar="DT", help="time step, s (default 0.02)")
+    rp.add_argument("--study", metavar="STUDY.yaml", help="run this study file and add its histograms and tornado "
+                                                          "charts")
 
     iv = _timed(sub.add_parser("inverse", help="inverse dynamics along the drivers' motion: efforts, rod forces, "
                                                "reactions"))
@@ -288,7 +290,12 @@ def _run(args) -> int:
         from .report import write_report
 
         _writable(args.output, "--output", {"html", "htm"})
-        write_report(model, args.output, args.t_end, args.dt)
+        study = None
+        if args.study:
+            from .study import load_study, run_study
+
+            study = run_study(model, load_study(args.study))
+        write_report(model, args.output, args.t_end, args.dt, study)
         print(f"wrote {args.output}")
         return 0
     if args.command == "equations":
@@ -416,7 +423,16 @@ def _run_study(args, model) -> int:
     print(f"{s['samples']} samples, {s['failed']} failed (cannot assemble or toggle on the travel; kept as NaN)")
     print(f"{'response':<28} {'mean':>12} {'std':>12} {'p00135':>12} {'p99865':>12}")
     for name, r in s["responses"].items():
+        if r["mean"] is None:
+            print(f"{name:<28} every sample failed")
+            continue
         print(f"{name:<28} {r['mean']:>12.6g} {r['std']:>12.4g} {r['p00135']:>12.6g} {r['p99865']:>12.6g}")
+        for key, label in (("src", "regression"), ("sobol_first", "Sobol first-order")):
+            if r.get(key):
+                top = sorted(r[key].items(), key=lambda kv: -abs(kv[1]))[:3]
+                print(f"  {label}: " + ", ".join(f"{k} {v:.3g}" for k, v in top))
+        if r.get("sobol_note"):
+            print(f"  Sobol: {r['sobol_note']}")
     return 0
 
 

@@ -143,8 +143,9 @@ def _animation(kin: Kinematics, res):
     return fig
 
 
-def report_html(model, t_end: float = 2.0, dt: float = 0.02) -> str:
-    """The report as one HTML string (see the module docstring)."""
+def report_html(model, t_end: float = 2.0, dt: float = 0.02, study=None) -> str:
+    """The report as one HTML string (see the module docstring); study: a
+    StudyResult to add as a section (histograms, tornado charts)."""
     import plotly.offline
 
     from .equations import equations
@@ -221,6 +222,10 @@ def report_html(model, t_end: float = 2.0, dt: float = 0.02) -> str:
                                              f"{u.force} and {u.force}*{u.length}", f"{driver} [{unit}]", "")))
 
     parts.append("<h2>Plots</h2>" + "".join(_figure_html(f, name) for name, f in figs))
+    if study is not None:
+        from .study import study_section
+
+        parts.append("<h2>Tolerance study</h2>" + study_section(study))
     eq = equations(model)
     parts.append("<h2>Equations</h2><p>Body coordinates: "
                  + html.escape(", ".join(f"{k} = {v:g}" for k, v in eq.values.items())) + "</p>" + eq.mathml())
@@ -231,8 +236,8 @@ def report_html(model, t_end: float = 2.0, dt: float = 0.02) -> str:
             "</head><body>" + "\n".join(parts) + "</body></html>")
 
 
-def write_report(model, path, t_end: float = 2.0, dt: float = 0.02) -> None:
+def write_report(model, path, t_end: float = 2.0, dt: float = 0.02, study=None) -> None:
     """Write the report to `path`, whole or not at all."""
     from .tables import write_text
 
-    write_text(path, report_html(model, t_end, dt))
+    write_text(path, report_html(model, t_end, dt, study))

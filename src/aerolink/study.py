@@ -1,25 +1,38 @@
-"""Tolerance Monte Carlo studies on the batched closed-form kernel.
+"""Tolerance and design studies on the batched closed-form kernel.
 
-A study file names the number of samples, a random seed, the driver's travel,
-the toleranced model quantities and the responses::
+A study file names the design, the driver's travel, the varied model
+quantities and the responses::
 
     samples: 2000
     seed: 7
-    design: lhs                       # optional: random (default) or lhs, a Latin hypercube
+    design: lhs          # random (default), lhs (Latin hypercube), sobol, or factorial
     travel: {driver: roll_input, from: -15, to: 15, steps: 61}
     parameters:
       points.C.at: {tolerance: 0.3, distribution: normal}      # each coordinate; tolerance = 3 sigma
       constraints.CD.length: {tolerance: 0.5, distribution: uniform}
       bodies.aileron_r.joint.axis: {tolerance: 0.2, distribution: normal}   # deg of axis tilt
-    responses: [q:aileron_r@15, q:aileron_r@-15, qd:aileron_r@0, max(toggle:CD)]
+    responses: [q:aileron_r@15, q:aileron_r@-15, qd:aileron_r@0, max(toggle:CD), max(force:CD)]
+
+- ``levels`` instead of tolerances (offsets from nominal: a number for a
+  length, [x, y, z] for a point, [tilt1, tilt2] deg for an axis) give a full
+  factorial: every combination once (``samples`` is their product).  Its
+  first-order Sobol indices are the main effects, exact for the design.
+- ``design: sobol`` (``samples`` a power of 2, n) evaluates Saltelli's
+  n (d + 2) rows (scrambled Sobol' points) and reports first-order and total
+  Sobol indices per parameter column (scipy.stats.sobol_indices); the table
+  and the statistics are those of the first n rows (a plain random sample).
+- Every design reports standardised regression coefficients.
 
 Rod lengths stay at their nominal values when a point moves (a tolerance on a
 hole moves the hole, not the rod).  A response is a sweep column (``q:``,
-``qd:``, ``qdd:``, ``<point>.x`` ...), ``toggle:<rod>`` or ``transmission:<rod>``
-(deg; for a rod whose loop turns a body hinged on the ground), at one driver value
-(``@15``, which must lie on the travel grid) or as its ``min(...)``/``max(...)``
-over the travel.  Samples whose linkage cannot assemble anywhere on the travel
-are counted as failed and kept (NaN responses), never dropped.
+``qd:``, ``qdd:``, ``<point>.x`` ...), ``toggle:<rod>``, ``transmission:<rod>``
+(deg; for a rod whose loop turns a body hinged on the ground) or a column of
+``aerolink loads`` (``effort:``, ``force:``, ``reaction:``, ``hinge_moment:``,
+``deflection:``; each sample is then solved as a model of its own, about 5 ms a
+sample), at one driver value (``@15``, which must lie on the travel grid) or as
+its ``min(...)``/``max(...)`` over the travel.  Samples whose linkage cannot
+assemble anywhere on the travel are counted as failed and kept (NaN
+responses), never dropped.
 """
 from __future__ import annotations
 
@@ -37,14 +50,24 @@ CHUNK = 1000
 """Samples per batched kernel call (each evaluates the whole travel)."""
 
 
-class Tolerance(Strict):
-    tolerance: PosNum
+class Parameter(Strict):
+    """A varied model quantity: a ``tolerance`` (3 sigma for ``normal``, the half
+    width for ``uniform``) for random, Latin-hypercube and Sobol designs, or
+    ``levels`` (offsets from nominal: numbers for a rod length, [x, y, z] for a
+    point, [tilt1, tilt2] deg for an axis) for a full-factorial design."""
+
+    tolerance: PosNum | None = None
     distribution: str = "normal"
+    levels: list | None = None
 
     @model_validator(mode="after")
     def _known(self):
         if self.distribution not in ("normal", "uniform"):
             raise ValueError(f"unknown distribution {self.distribution!r} (expected normal or uniform)")
+        if (self.tolerance is None) == (self.levels is None):
+            raise ValueError("give either a 'tolerance' or 'levels'")
+        if self.levels is not None and len(self.levels) < 2:
+            raise ValueError("'levels' needs at least two values")
         return self
 
 
@@ -55,19 +78,40 @@ class Travel(Strict):
     steps: int = Field(ge=2)
 
 
+DESIGNS = ("random", "lhs", "sobol", "factorial")
+
+
 class StudyFile(Strict):
-    samples: int = Field(ge=2)
+    samples: int | None = Field(None, ge=2)
     seed: int = 0
-    design: str = "random"
+    design: str | None = None
+    travel: Travel
+    parameters: dict[str, Parameter] = Field(min_length=1)
+    responses: list[str] = Field(min_length=1)
 
     @model_validator(mode="after")
     def _design(self):
-        if self.design not in ("random", "lhs"):
-            raise ValueError(f"unknown design {self.design!r} (expected random or lhs, a Latin hypercube)")
+        levels = [p.levels is not None for p in self.parameters.values()]
+        design = self.design or ("factorial" if all(levels) else "random")
+        if design not in DESIGNS:
+            raise ValueError(f"design: unknown design {design!r} (expected random, lhs, sobol or factorial)")
+        if design == "factorial":
+            if not all(levels):
+                raise ValueError("design: a factorial design needs 'levels' on every parameter")
+            n = int(np.prod([len(p.levels) for p in self.parameters.values()]))
+            if self.samples is not None and self.samples != n:
+                raise ValueError(f"samples: a full factorial of these levels has {n} samples, not {self.samples}; "
+                                 "leave 'samples' out")
+        else:
+            if any(levels):
+                raise ValueError(f"parameters: 'levels' make a factorial design; a {design} design needs a "
+                                 "'tolerance' on every parameter")
+            if self.samples is None:
+                raise ValueError(f"samples: a {design} design needs 'samples'")
+            if design == "sobol" and self.samples & (self.samples - 1):
+                raise ValueError(f"samples: a sobol design needs a power of 2 of 'samples', got {self.samples}")
+        object.__setattr__(self, "design", design)
         return self
-    travel: Travel
-    parameters: dict[str, Tolerance]
-    responses: list[str] = Field(min_length=1)
 
 
 @dataclass
@@ -110,9 +154,41 @@ def _transmission(kin, r, rod: str, kw) -> np.ndarray:
     return np.degrees(np.arcsin(np.clip(c, 0.0, 1.0)))
 
 
+LOADS = ("effort:", "force:", "reaction:", "hinge_moment:", "deflection:")
+"""Response columns from the statics (``aerolink loads``): each sample is then built as a
+model of its own and solved by :func:`aerolink.statics.loads` (about 5 ms a sample)."""
+
+
+def _sample_models(model, draws):
+    """Each sample of draws as a model of its own, rods at their nominal lengths."""
+    import copy
+
+    from .model import model_from_dict
+
+    base = model.to_dict()
+    for rod, c in base["constraints"].items():
+        if c["type"] == "rod":
+            c["length"] = model.rod_length(rod)
+    n = draws[0][2].shape[0]
+    for i in range(n):
+        d = copy.deepcopy(base)
+        for kind, name, value in draws:
+            if kind == "point":
+                d["points"][name]["at"] = value[i].tolist()
+            elif kind == "length":
+                d["constraints"][name]["length"] = float(value[i])
+            else:
+                d["bodies"][name]["joint"]["axis"] = value[i].tolist()
+        yield model_from_dict(d)
+
+
 def _chunk(model, driver, grid, draws, responses):
     """Responses (and failures) of one chunk of samples: one batched closed-form call
-    over every sample x travel value.  A plain function, so Dask can ship it."""
+    over every sample x travel value, and, for responses from the loads, the statics
+    of each sample.  A plain function, so Dask can ship it."""
+    from .errors import SolveError
+    from .statics import loads
+
     kin = Kinematics(model)
     T = grid.size
     n = draws[0][2].shape[0] if draws else 1
@@ -125,6 +201,20 @@ def _chunk(model, driver, grid, draws, responses):
         if col.startswith("transmission:") and col not in cols:
             cols[col] = _transmission(kin, r, col.split(":", 1)[1], kw)
     bad = r.failed.reshape(n, T).any(axis=1)
+    wanted = sorted({col for _, _, col, _ in responses if col.startswith(LOADS)})
+    if wanted:
+        for col in wanted:
+            cols[col] = np.full(n * T, np.nan)
+        for i, m in enumerate(_sample_models(model, draws)):
+            if bad[i]:
+                continue
+            try:
+                lr = loads(m, driver, grid).columns()
+            except SolveError:
+                bad[i] = True
+                continue
+            for col in wanted:
+                cols[col][i * T:(i + 1) * T] = lr[col]
     out = {}
     for name, how, col, at in responses:
         v = cols[col].reshape(n, T)
@@ -163,66 +253,107 @@ class _progress:
         return False
 
 
-def run_study(model, study: StudyFile, client=None) -> StudyResult:
-    """Run the study (see the module docstring).
+@dataclass(frozen=True)
+class _Param:
+    """A study parameter: its path, kind (point, length, axis), the model's name, its
+    table columns and its nominal value."""
 
-    client : a dask.distributed Client to spread the chunks over (default: this process)
-    """
-    kin = Kinematics(model)
-    if kin.program is None:
-        raise ModelError("study", "studies need the closed-form path, and this linkage is solved by Newton")
+    path: str
+    kind: str
+    name: str
+    columns: tuple
+    nominal: np.ndarray
+    spec: Parameter
+
+
+def _parameters(model, kin, study) -> list[_Param]:
     cm = kin.cm
-    tr = study.travel
-    if tr.driver not in model.drivers:
-        raise ModelError("travel.driver", f"unknown driver '{tr.driver}'")
-    grid = np.linspace(tr.from_, tr.to, tr.steps)
-    S = study.samples
-    params, draws = {}, {}
-    width = {"points": 3, "constraints": 1, "bodies": 2}
-    dims = sum(width.get(p.split(".")[0], 1) for p in study.parameters)
-    if study.design == "lhs":          # a Latin hypercube: each dimension stratified in S bins
-        from scipy.stats import qmc
-
-        U = qmc.LatinHypercube(d=max(dims, 1), seed=study.seed).random(S)
-    else:
-        U = np.random.default_rng(study.seed).random((S, max(dims, 1)))
-    used = [0]
-
-    def draw(tol: Tolerance, shape):
-        from scipy.stats import norm
-
-        shape = (shape,) if isinstance(shape, int) else tuple(shape)
-        k = int(np.prod(shape[1:])) if len(shape) > 1 else 1
-        u = U[:, used[0]:used[0] + k].reshape(shape)
-        used[0] += k
-        if tol.distribution == "normal":
-            return norm.ppf(np.clip(u, 1e-12, 1 - 1e-12)) * tol.tolerance / 3.0
-        return (2.0 * u - 1.0) * tol.tolerance
-
-    for path, tol in study.parameters.items():
+    out = []
+    for path, spec in study.parameters.items():
         parts = path.split(".")
         if len(parts) == 3 and parts[0] == "points" and parts[2] == "at" and parts[1] in model.points:
-            d = draw(tol, (S, 3))
-            draws[path] = ("point", parts[1], np.asarray(model.points[parts[1]].at) + d)
-            params |= {f"{path}.{a}": d[:, i] for i, a in enumerate("xyz")}
+            out.append(_Param(path, "point", parts[1], tuple(f"{path}.{a}" for a in "xyz"),
+                              np.asarray(model.points[parts[1]].at, dtype=float), spec))
         elif len(parts) == 3 and parts[0] == "constraints" and parts[2] == "length" and parts[1] in cm.rod_names:
-            d = draw(tol, S)
-            draws[path] = ("length", parts[1], model.rod_length(parts[1]) + d)
-            params[path] = d
+            out.append(_Param(path, "length", parts[1], (path,), np.array([model.rod_length(parts[1])]), spec))
         elif (len(parts) == 4 and parts[0] == "bodies" and parts[2:] == ["joint", "axis"] and parts[1] in model.bodies
               and hasattr(model.bodies[parts[1]].joint, "axis")):
-            from .rotations import perpendiculars, unit
-
-            u = unit(np.asarray(model.bodies[parts[1]].joint.axis))
-            e1, e2 = perpendiculars(u)
-            a, b = np.radians(draw(tol, S)), np.radians(draw(tol, S))
-            draws[path] = ("axis", parts[1], u + a[:, None] * e1 + b[:, None] * e2)
-            params |= {f"{path}.tilt1": np.degrees(a), f"{path}.tilt2": np.degrees(b)}
+            out.append(_Param(path, "axis", parts[1], (f"{path}.tilt1", f"{path}.tilt2"),
+                              np.asarray(model.bodies[parts[1]].joint.axis, dtype=float), spec))
         else:
             raise ModelError(f"parameters.{path}", "not a toleranceable quantity (points.<p>.at, "
                              "constraints.<rod>.length, bodies.<b>.joint.axis)")
-    names = set(kin.cm.point_names)
-    responses = []
+        if spec.levels is not None:
+            width = len(out[-1].columns)
+            for lv in spec.levels:
+                ok = (isinstance(lv, (int, float)) and not isinstance(lv, bool)) if width == 1 else (
+                    isinstance(lv, (list, tuple)) and len(lv) == width
+                    and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in lv))
+                if not ok:
+                    raise ModelError(f"parameters.{path}.levels", f"each level must be {'a number' if width == 1 else f'{width} numbers'}"
+                                     f" (an offset from nominal), got {lv!r}")
+    return out
+
+
+def _offsets(params, study) -> tuple[np.ndarray, int]:
+    """The offsets from nominal, one row per evaluation, and the number of samples
+    (rows of the design proper; a Sobol design evaluates n (d + 2) rows)."""
+    from scipy.stats import norm, qmc, uniform
+
+    dists = [norm(0.0, p.spec.tolerance / 3.0) if p.spec.distribution == "normal"
+             else uniform(-p.spec.tolerance, 2.0 * p.spec.tolerance)
+             for p in params if p.spec.tolerance is not None for _ in p.columns]
+    d, S = len(dists), study.samples
+    if study.design == "factorial":
+        import itertools
+
+        rows = [np.concatenate([np.atleast_1d(np.asarray(lv, dtype=float)) for lv in combo])
+                for combo in itertools.product(*[p.spec.levels for p in params])]
+        return np.array(rows), len(rows)
+    if study.design == "sobol":           # Saltelli: A, B and, for each column i, A with B's column i
+        AB = qmc.Sobol(d=2 * d, scramble=True, seed=study.seed).random(S)
+        A, B = AB[:, :d], AB[:, d:]
+        U = np.vstack([A, B] + [np.where(np.arange(d) == i, B, A) for i in range(d)])
+    elif study.design == "lhs":           # each dimension stratified in S bins
+        U = qmc.LatinHypercube(d=d, seed=study.seed).random(S)
+    else:
+        U = np.random.default_rng(study.seed).random((S, d))
+    U = np.clip(U, 1e-12, 1 - 1e-12)
+    return np.column_stack([dist.ppf(U[:, i]) for i, dist in enumerate(dists)]), S
+
+
+def _draws(params, D) -> tuple[dict, list]:
+    """Table columns of the offsets D, and the varied values (kind, name, (N, ...))."""
+    from .rotations import perpendiculars, unit
+
+    table, draws, i = {}, [], 0
+    for p in params:
+        w = len(p.columns)
+        x = D[:, i:i + w]
+        i += w
+        table |= {c: x[:, j] for j, c in enumerate(p.columns)}
+        if p.kind == "point":
+            draws.append(("point", p.name, p.nominal + x))
+        elif p.kind == "length":
+            draws.append(("length", p.name, p.nominal[0] + x[:, 0]))
+        else:
+            u = unit(p.nominal)
+            e1, e2 = perpendiculars(u)
+            a, b = np.radians(x[:, 0]), np.radians(x[:, 1])
+            draws.append(("axis", p.name, u + a[:, None] * e1 + b[:, None] * e2))
+    return table, draws
+
+
+def _responses(model, kin, study, grid) -> list:
+    from .closedform import RSSR
+
+    cm, tr = kin.cm, study.travel
+    names = set(cm.point_names)
+    rssr_on_ground = {cm.rod_names[o[3]] for o in kin.program.ops if o[0] == RSSR and cm.body_parent[o[1]] < 0}
+    loads_columns = ({f"effort:{d}" for d in model.drivers} | {f"force:{r}" for r in cm.rod_names}
+                     | {f"reaction:{b}.{c}" for b in model.bodies for c in ("fx", "fy", "fz", "mx", "my", "mz")}
+                     | {f"{k}:{s}" for s in model.surfaces for k in ("hinge_moment", "deflection")})
+    out = []
     for text in study.responses:
         m = _RESPONSE.match(text.replace(" ", ""))
         if m is None:
@@ -232,20 +363,21 @@ def run_study(model, study: StudyFile, client=None) -> StudyResult:
         if at is not None and not np.any(np.isclose(grid, at, atol=1e-9 * max(1.0, abs(at)))):
             raise ModelError(f"responses.{text}", f"{at:g} is not on the travel grid ({tr.from_:g} to {tr.to:g}, "
                              f"{tr.steps} steps)")
-        from .closedform import RSSR
-
-        rssr_on_ground = {cm.rod_names[o[3]] for o in kin.program.ops
-                          if o[0] == RSSR and cm.body_parent[o[1]] < 0}
         ok = (col.split(":")[0] in ("q", "qd", "qdd") and col.split(":", 1)[-1] in cm.coordinates) or \
              (col.startswith("toggle:") and col[7:] in kin.program.rod_names) or \
              (col.startswith("transmission:") and col[13:] in rssr_on_ground) or \
-             (col.rsplit(".", 1)[0] in names)
+             (col.rsplit(".", 1)[0] in names) or col in loads_columns
         if not ok:
             raise ModelError(f"responses.{text}", f"unknown column '{col}'")
-        responses.append((text, how, col, at))
+        out.append((text, how, col, at))
+    return out
 
-    chunks = [(lo, min(S, lo + CHUNK)) for lo in range(0, S, CHUNK)]
-    tasks = [(model, tr.driver, grid, [(kind, name, value[lo:hi]) for kind, name, value in draws.values()], responses)
+
+def _evaluate(model, driver, grid, draws, responses, client):
+    """Responses and failures of every row of draws, chunk by chunk (here or on Dask)."""
+    N = draws[0][2].shape[0]
+    chunks = [(lo, min(N, lo + CHUNK)) for lo in range(0, N, CHUNK)]
+    tasks = [(model, driver, grid, [(kind, name, value[lo:hi]) for kind, name, value in draws], responses)
              for lo, hi in chunks]
     if client is None:
         parts = []
@@ -256,36 +388,105 @@ def run_study(model, study: StudyFile, client=None) -> StudyResult:
     else:                                           # one task per chunk on the Dask cluster
         parts = client.gather(client.map(_chunk, *zip(*tasks), pure=False))
     out = {name: np.concatenate([p[0][name] for p in parts]) for name, *_ in responses}
-    failed = np.concatenate([p[1] for p in parts])
-    summary = {"samples": S, "failed": int(failed.sum()), "responses": {}}
+    return out, np.concatenate([p[1] for p in parts])
+
+
+def _main_effects(params, D, y) -> dict:
+    """First-order Sobol indices of a full factorial: the variance of the mean response
+    at each level of a parameter over the variance of the response (exact for the
+    design's discrete uniform levels)."""
+    out, i = {}, 0
+    V = np.var(y)
+    for p in params:
+        w = len(p.columns)
+        keys = [tuple(r) for r in D[:, i:i + w]]
+        i += w
+        levels = {}
+        for k, v in zip(keys, y):
+            levels.setdefault(k, []).append(v)
+        means = np.array([np.mean(v) for v in levels.values()])
+        out[p.path] = float(np.var(means) / V) if V > 0 else 0.0
+    return out
+
+
+def run_study(model, study: StudyFile, client=None) -> StudyResult:
+    """Run the study (see the module docstring).
+
+    client : a dask.distributed Client to spread the chunks over (default: this process)
+    """
+    kin = Kinematics(model)
+    if kin.program is None:
+        raise ModelError("study", "studies need the closed-form path, and this linkage is solved by Newton")
+    tr = study.travel
+    if tr.driver not in model.drivers:
+        raise ModelError("travel.driver", f"unknown driver '{tr.driver}'")
+    grid = np.linspace(tr.from_, tr.to, tr.steps)
+    params = _parameters(model, kin, study)
+    responses = _responses(model, kin, study, grid)
+    D, S = _offsets(params, study)
+    table, draws = _draws(params, D)
+    out, failed = _evaluate(model, tr.driver, grid, draws, responses, client)
+    extra = {}
+    if study.design == "sobol":        # A's rows are the sample; B and the mixed rows feed the indices
+        extra = {name: v for name, v in out.items()}
+        out = {name: v[:S] for name, v in out.items()}
+        table = {k: v[:S] for k, v in table.items()}
+        all_failed, failed = failed, failed[:S]
+    summary = {"samples": S, "design": study.design, "failed": int(failed.sum()), "responses": {}}
     good = ~failed
-    P = np.column_stack([params[k] for k in params])[good] if params else np.zeros((good.sum(), 0))
-    Pz = (P - P.mean(axis=0)) / np.where(P.std(axis=0) > 0, P.std(axis=0), 1.0)
+    P = np.column_stack(list(table.values()))[good]
+    spread = P.std(axis=0)
+    Pz = (P - P.mean(axis=0)) / np.where(spread > 0, spread, 1.0)
     for name in out:
         y = out[name][good]
-        entry = {"mean": float(np.mean(y)), "std": float(np.std(y, ddof=1)), "min": float(np.min(y)),
-                 "max": float(np.max(y)), "p00135": float(np.quantile(y, 0.00135)),
+        if not len(y):
+            summary["responses"][name] = {"mean": None, "std": None, "min": None, "max": None, "p00135": None,
+                                          "p99865": None}
+            continue
+        entry = {"mean": float(np.mean(y)), "std": float(np.std(y, ddof=1)) if len(y) > 1 else 0.0,
+                 "min": float(np.min(y)), "max": float(np.max(y)), "p00135": float(np.quantile(y, 0.00135)),
                  "p99865": float(np.quantile(y, 0.99865))}
-        if P.shape[1] and np.std(y) > 0:       # standardised regression coefficients
+        if np.std(y) > 0:       # standardised regression coefficients
             coef, *_ = np.linalg.lstsq(np.column_stack([Pz, np.ones(len(y))]), (y - y.mean()) / y.std(), rcond=None)
-            entry["src"] = {k: float(c) for k, c in zip(params, coef[:-1])}
+            entry["src"] = {k: float(c) for k, c in zip(table, coef[:-1])}
+        if study.design == "factorial" and not failed.any():
+            entry["sobol_first"] = _main_effects(params, D, out[name])
+        if study.design == "sobol":
+            entry |= _sobol(table, extra[name], all_failed, S)
         summary["responses"][name] = entry
-    table = params | out | {"failed": failed}
-    return StudyResult(table, summary)
+    return StudyResult(table | out | {"failed": failed}, summary)
 
 
-def report_html(result: StudyResult, title: str = "Tolerance study") -> str:
-    """A self-contained HTML page: a histogram per response and a tornado chart of
-    its standardised regression coefficients (plotly embedded, no network)."""
+def _sobol(table, f, failed, n) -> dict:
+    """First-order and total Sobol indices (scipy.stats.sobol_indices, Saltelli 2010)
+    per parameter column from the evaluations f of A, B and the mixed matrices."""
+    from scipy.stats import sobol_indices
+
+    if failed.any():
+        return {"sobol_note": f"not computed: {int(failed.sum())} of the {len(failed)} evaluations failed"}
+    d = len(table)
+    res = sobol_indices(func={"f_A": f[None, :n], "f_B": f[None, n:2 * n],
+                              "f_AB": f[2 * n:].reshape(d, 1, n)}, n=n)
+    return {"sobol_first": {k: float(v) for k, v in zip(table, np.ravel(res.first_order))},
+            "sobol_total": {k: float(v) for k, v in zip(table, np.ravel(res.total_order))}}
+
+
+def study_section(result: StudyResult) -> str:
+    """HTML for a study: a histogram per response and a tornado chart of its
+    standardised regression coefficients (with the first-order Sobol indices
+    where the design gives them); plotly divs that expect plotly.js on the page."""
     import html
 
     import plotly.graph_objects as go
-    import plotly.offline
 
-    parts = [f"<h1>{html.escape(title)}</h1><p>{result.summary['samples']} samples, "
-             f"{result.summary['failed']} failed (kept as NaN, left out of the plots).</p>"]
-    for i, (name, s) in enumerate(result.summary["responses"].items()):
+    s0 = result.summary
+    parts = [f"<p>{s0['samples']} samples ({html.escape(s0.get('design', 'random'))} design), {s0['failed']} failed "
+             "(cannot assemble or toggle on the travel; kept as NaN, left out of the plots).</p>"]
+    for i, (name, s) in enumerate(s0["responses"].items()):
         y = np.asarray(result.table[name], dtype=float)
+        if s["mean"] is None:
+            parts.append(f"<p>{html.escape(name)}: every sample failed.</p>")
+            continue
         hist = go.Figure(go.Histogram(x=y[np.isfinite(y)], nbinsx=50))
         hist.update_layout(title=f"{name}: mean {s['mean']:.6g}, std {s['std']:.4g}, "
                                  f"0.135% {s['p00135']:.6g}, 99.865% {s['p99865']:.6g}",
@@ -294,10 +495,33 @@ def report_html(result: StudyResult, title: str = "Tolerance study") -> str:
         src = s.get("src", {})
         if src:
             order = sorted(src, key=lambda k: abs(src[k]))
-            tornado = go.Figure(go.Bar(x=[src[k] for k in order], y=order, orientation="h"))
-            tornado.update_layout(title=f"{name}: standardised regression coefficients", height=120 + 28 * len(order),
-                                  margin=dict(t=50, b=40, l=260))
+            tornado = go.Figure(go.Bar(x=[src[k] for k in order], y=order, orientation="h",
+                                       name="standardised regression coefficient"))
+            first = s.get("sobol_first", {})
+            same = bool(first) and set(first) == set(src)
+            if same:
+                tornado.add_trace(go.Bar(x=[first[k] for k in order], y=order, orientation="h",
+                                         name="first-order Sobol index"))
+            tornado.update_layout(title=f"{name}: sensitivities", height=140 + 28 * len(order) * (1 + same),
+                                  margin=dict(t=50, b=40, l=260), barmode="group")
             parts.append(tornado.to_html(full_html=False, include_plotlyjs=False, div_id=f"tornado{i}"))
+            if first and not same:          # a factorial design: one index per parameter
+                keys = sorted(first, key=lambda k: first[k])
+                fig = go.Figure(go.Bar(x=[first[k] for k in keys], y=keys, orientation="h",
+                                       name="first-order Sobol index"))
+                fig.update_layout(title=f"{name}: first-order Sobol indices (main effects)",
+                                  height=140 + 28 * len(keys), margin=dict(t=50, b=40, l=260))
+                parts.append(fig.to_html(full_html=False, include_plotlyjs=False, div_id=f"sobol{i}"))
+    return "\n".join(parts)
+
+
+def report_html(result: StudyResult, title: str = "Tolerance study") -> str:
+    """A self-contained HTML page of :func:`study_section` (plotly embedded, no network)."""
+    import html
+
+    import plotly.offline
+
     return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + html.escape(title) + "</title>"
             f"<script type='text/javascript'>{plotly.offline.get_plotlyjs()}</script></head>"
-            "<body style='font-family:sans-serif;max-width:1100px;margin:auto'>" + "\n".join(parts) + "</body></html>")
+            "<body style='font-family:sans-serif;max-width:1100px;margin:auto'>"
+            f"<h1>{html.escape(title)}</h1>" + study_section(result) + "</body></html>")
