@@ -229,3 +229,37 @@ def test_model_report_carries_the_study(tmp_path):
     assert "<h2>Tolerance study</h2>" in text and 'id="hist0"' in text and 'id="tornado0"' in text
     assert "first-order Sobol index" in text and "factorial design" in text
     assert not re.search(r"<script[^>]+src=", text)
+
+
+def test_zero_tolerances_reproduce_the_nominal_model():
+    study = dict(STUDY, samples=5, parameters={k: {"tolerance": 0} for k in STUDY["parameters"]},
+                 responses=["q:aileron_r@10", "min(q:aileron_r)", "max(force:CD)"])
+    m = al.load(SEED)
+    res = run_study(m, StudyFile.model_validate(study))
+    grid = np.linspace(-10, 10, 21)
+    nominal = al.sweep(m, "roll_input", grid).coordinate("aileron_r")
+    assert np.all(res.table["q:aileron_r@10"] == nominal[-1])
+    assert np.all(res.table["min(q:aileron_r)"] == nominal.min())
+    assert np.all(res.table["max(force:CD)"] == statics.loads(m, "roll_input", grid).force["CD"].max())
+    assert res.summary["responses"]["q:aileron_r@10"]["std"] < 1e-12       # deg (the mean of equal values rounds)
+
+
+def test_mean_and_spread_against_an_independent_monte_carlo():
+    """The study's mean and standard deviation of q:aileron_r@10 against a Monte Carlo written
+    here: its own random draws of the hole C (normal, 3 sigma = 0.6 mm), each variant built as a
+    model and solved by Newton.  Within sampling error (4 standard errors)."""
+    study = dict(STUDY, samples=4000, parameters={"points.C.at": {"tolerance": 0.6}}, responses=["q:aileron_r@10"])
+    m = al.load(SEED)
+    s = run_study(m, StudyFile.model_validate(study)).summary["responses"]["q:aileron_r@10"]
+    rng = np.random.default_rng(12345)
+    y = []
+    for _ in range(300):
+        d = m.to_dict()
+        for rod in d["constraints"]:
+            d["constraints"][rod]["length"] = m.rod_length(rod)
+        d["points"]["C"]["at"] = (np.asarray(m.points["C"].at) + rng.normal(0.0, 0.2, 3)).tolist()
+        y.append(al.sweep(al.model_from_dict(d), "roll_input", [10.0], method="newton").coordinate("aileron_r")[0])
+    y = np.array(y)
+    se = y.std(ddof=1) / np.sqrt(len(y))
+    assert abs(s["mean"] - y.mean()) < 4 * np.hypot(se, s["std"] / np.sqrt(4000))
+    assert abs(s["std"] / y.std(ddof=1) - 1.0) < 4 * np.sqrt(0.5 / len(y))     # se of a std estimate

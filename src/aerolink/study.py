@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import Field, model_validator
 
-from ._schema import Name, Num, PosNum, Strict
+from ._schema import Name, Num, Strict
 from .errors import ModelError
 from .kinematics import Kinematics
 
@@ -56,7 +56,7 @@ class Parameter(Strict):
     ``levels`` (offsets from nominal: numbers for a rod length, [x, y, z] for a
     point, [tilt1, tilt2] deg for an axis) for a full-factorial design."""
 
-    tolerance: PosNum | None = None
+    tolerance: Num | None = Field(None, ge=0.0)
     distribution: str = "normal"
     levels: list | None = None
 
@@ -300,7 +300,7 @@ def _offsets(params, study) -> tuple[np.ndarray, int]:
     (rows of the design proper; a Sobol design evaluates n (d + 2) rows)."""
     from scipy.stats import norm, qmc, uniform
 
-    dists = [norm(0.0, p.spec.tolerance / 3.0) if p.spec.distribution == "normal"
+    dists = [None if p.spec.tolerance == 0 else norm(0.0, p.spec.tolerance / 3.0) if p.spec.distribution == "normal"
              else uniform(-p.spec.tolerance, 2.0 * p.spec.tolerance)
              for p in params if p.spec.tolerance is not None for _ in p.columns]
     d, S = len(dists), study.samples
@@ -319,7 +319,8 @@ def _offsets(params, study) -> tuple[np.ndarray, int]:
     else:
         U = np.random.default_rng(study.seed).random((S, d))
     U = np.clip(U, 1e-12, 1 - 1e-12)
-    return np.column_stack([dist.ppf(U[:, i]) for i, dist in enumerate(dists)]), S
+    return np.column_stack([np.zeros(len(U)) if dist is None else dist.ppf(U[:, i])
+                            for i, dist in enumerate(dists)]), S
 
 
 def _draws(params, D) -> tuple[dict, list]:
