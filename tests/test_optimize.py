@@ -60,3 +60,20 @@ def test_cli_optimize_writes_the_model(tmp_path):
     assert main(["optimize", str(SEED), str(p), "-o", str(out), "--json"]) == 0
     m = al.load(out)
     assert m.points["C"].at != al.load(SEED).points["C"].at
+
+
+def test_recovers_a_known_geometry_from_its_own_travel():
+    """Move C to a known place, take that linkage's deflections at full stick both ways and
+    its gearing at neutral as targets, start from the seed: the optimiser finds that C."""
+    m = al.load(SEED)
+    known = np.asarray(m.points["C"].at) + [-6.0, 4.0, 0.0]
+    d = m.to_dict()
+    d["points"]["C"]["at"] = known.tolist()
+    r = al.sweep(al.model_from_dict(d), "roll_input", [-15.0, 0.0, 15.0], method="newton")
+    q, qd = r.coordinate("aileron_r"), r.qd[:, r.coordinates.index("aileron_r")]
+    opt = OPT | {"targets": [{"response": "q:aileron_r@15", "value": float(q[2])},
+                             {"response": "q:aileron_r@-15", "value": float(q[0])},
+                             {"response": "qd:aileron_r@0", "value": float(qd[1]), "scale": 0.01}]}
+    res = optimize(m, OptFile.model_validate(opt))
+    assert res.success
+    assert np.allclose(res.model.points["C"].at[:2], known[:2], atol=1e-3)     # mm
