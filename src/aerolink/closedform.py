@@ -200,6 +200,58 @@ def _kernel_source():
     """The numba kernel (built lazily so that importing aerolink stays cheap)."""
     import numba
 
+    @numba.njit(inline="always")
+    def joint_frame(R, t, pa, g, b, axis, origin, ug, og):
+        """Body b's joint axis ug and origin og, global, from its parent's pose."""
+        for x in range(3):
+            ug[x] = R[pa, x, 0] * axis[g, b, 0] + R[pa, x, 1] * axis[g, b, 1] + R[pa, x, 2] * axis[g, b, 2]
+            og[x] = (R[pa, x, 0] * origin[g, b, 0] + R[pa, x, 1] * origin[g, b, 1]
+                     + R[pa, x, 2] * origin[g, b, 2] + t[pa, x])
+
+    @numba.njit(inline="always")
+    def pose(R, t, pa, g, b, revolute, origin, skew2, ug, qj, rot, tmp):
+        """Body b's rotation R[b] and translation t[b] at its coordinate qj."""
+        if revolute:
+            ss, cc_ = np.sin(qj), np.cos(qj)
+            for x in range(3):
+                for y in range(3):
+                    rot[x, y] = (1.0 if x == y else 0.0) + ss * skew2[g, b, 0, x, y] + (1.0 - cc_) * skew2[g, b, 1, x, y]
+            for x in range(3):
+                for y in range(3):
+                    R[b, x, y] = R[pa, x, 0] * rot[0, y] + R[pa, x, 1] * rot[1, y] + R[pa, x, 2] * rot[2, y]
+            for x in range(3):
+                tmp[x] = origin[g, b, x] - (rot[x, 0] * origin[g, b, 0] + rot[x, 1] * origin[g, b, 1] + rot[x, 2] * origin[g, b, 2])
+            for x in range(3):
+                t[b, x] = t[pa, x] + R[pa, x, 0] * tmp[0] + R[pa, x, 1] * tmp[1] + R[pa, x, 2] * tmp[2]
+        else:
+            for x in range(3):
+                t[b, x] = t[pa, x] + ug[x] * qj
+                for y in range(3):
+                    R[b, x, y] = R[pa, x, y]
+
+    @numba.njit(inline="always")
+    def place(R, t, b, g, pat, p, out):
+        """Point p of body b (row b of R, t), global."""
+        for x in range(3):
+            out[x] = R[b, x, 0] * pat[g, p, 0] + R[b, x, 1] * pat[g, p, 1] + R[b, x, 2] * pat[g, p, 2] + t[b, x]
+
+    @numba.njit(inline="always")
+    def rssr(og, ug, P0, Qx):
+        """The RSSR loop of the moved point P0 turning about (og, ug), with the far
+        point Qx: P(t) = o + u ur + cos t p + sin t w, and |P - Q|^2 = L^2 reads
+        a cos t + b sin t = L^2 - |c|^2 - |p|^2.  Returns ur, p, w, a, b and
+        |c|^2 + |p|^2."""
+        r0, r1, r2 = P0[0] - og[0], P0[1] - og[1], P0[2] - og[2]
+        ur = ug[0] * r0 + ug[1] * r1 + ug[2] * r2
+        p0, p1, p2 = r0 - ug[0] * ur, r1 - ug[1] * ur, r2 - ug[2] * ur
+        w0 = ug[1] * r2 - ug[2] * r1
+        w1 = ug[2] * r0 - ug[0] * r2
+        w2 = ug[0] * r1 - ug[1] * r0
+        c0, c1, c2 = og[0] + ug[0] * ur - Qx[0], og[1] + ug[1] * ur - Qx[1], og[2] + ug[2] * ur - Qx[2]
+        aa = 2.0 * (c0 * p0 + c1 * p1 + c2 * p2)
+        bb = 2.0 * (c0 * w0 + c1 * w1 + c2 * w2)
+        return ur, p0, p1, p2, w0, w1, w2, aa, bb, c0 * c0 + c1 * c1 + c2 * c2 + p0 * p0 + p1 * p1 + p2 * p2
+
     @numba.njit(cache=True, fastmath=False)
     def run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
             q, qd, qdd, X, V, A, ratio, failed):
@@ -237,6 +289,8 @@ def _kernel_source():
         tmp = np.empty(3)
         vQ = np.empty(3)
         aQ = np.empty(3)
+        # (the sample loop below repeats these helpers' arithmetic inline: through the
+        # helpers it runs at 3.2 instead of 2.1 us per sample, measured on the seed)
         # the RSSR terms (a, b) at q_start: a block whose (a, b) turns over between
         # samples has passed through a singular position (a = b = 0, where the two
         # branches cross); the fixed branch sign would jump to the other branch
@@ -251,43 +305,13 @@ def _kernel_source():
                         for y in range(3):
                             R[b, x, y] = R[pa, x, y]
                     continue
-                for x in range(3):
-                    ug[x] = R[pa, x, 0] * axis[0, b, 0] + R[pa, x, 1] * axis[0, b, 1] + R[pa, x, 2] * axis[0, b, 2]
-                    og[x] = (R[pa, x, 0] * origin[0, b, 0] + R[pa, x, 1] * origin[0, b, 1]
-                             + R[pa, x, 2] * origin[0, b, 2] + t[pa, x])
+                joint_frame(R, t, pa, 0, b, axis, origin, ug, og)
                 if kind == 1:
-                    fb = pbody[qq] if pbody[qq] >= 0 else nb
-                    for x in range(3):
-                        P0[x] = (R[pa, x, 0] * pat[0, pp, 0] + R[pa, x, 1] * pat[0, pp, 1]
-                                 + R[pa, x, 2] * pat[0, pp, 2] + t[pa, x])
-                        Qx[x] = R[fb, x, 0] * pat[0, qq, 0] + R[fb, x, 1] * pat[0, qq, 1] + R[fb, x, 2] * pat[0, qq, 2] + t[fb, x]
-                    r0, r1, r2 = P0[0] - og[0], P0[1] - og[1], P0[2] - og[2]
-                    ur = ug[0] * r0 + ug[1] * r1 + ug[2] * r2
-                    p0, p1, p2 = r0 - ug[0] * ur, r1 - ug[1] * ur, r2 - ug[2] * ur
-                    w0 = ug[1] * r2 - ug[2] * r1
-                    w1 = ug[2] * r0 - ug[0] * r2
-                    w2 = ug[0] * r1 - ug[1] * r0
-                    c0, c1, c2 = og[0] + ug[0] * ur - Qx[0], og[1] + ug[1] * ur - Qx[1], og[2] + ug[2] * ur - Qx[2]
-                    abp[i, 0] = 2.0 * (c0 * p0 + c1 * p1 + c2 * p2)
-                    abp[i, 1] = 2.0 * (c0 * w0 + c1 * w1 + c2 * w2)
-                qj = q_start[j]
-                if joint[b] == 0:
-                    ss, cc_ = np.sin(qj), np.cos(qj)
-                    for x in range(3):
-                        for y in range(3):
-                            rot[x, y] = (1.0 if x == y else 0.0) + ss * skew2[0, b, 0, x, y] + (1.0 - cc_) * skew2[0, b, 1, x, y]
-                    for x in range(3):
-                        for y in range(3):
-                            R[b, x, y] = R[pa, x, 0] * rot[0, y] + R[pa, x, 1] * rot[1, y] + R[pa, x, 2] * rot[2, y]
-                    for x in range(3):
-                        tmp[x] = origin[0, b, x] - (rot[x, 0] * origin[0, b, 0] + rot[x, 1] * origin[0, b, 1] + rot[x, 2] * origin[0, b, 2])
-                    for x in range(3):
-                        t[b, x] = t[pa, x] + R[pa, x, 0] * tmp[0] + R[pa, x, 1] * tmp[1] + R[pa, x, 2] * tmp[2]
-                else:
-                    for x in range(3):
-                        t[b, x] = t[pa, x] + ug[x] * qj
-                        for y in range(3):
-                            R[b, x, y] = R[pa, x, y]
+                    place(R, t, pa, 0, pat, pp, P0)
+                    place(R, t, pbody[qq] if pbody[qq] >= 0 else nb, 0, pat, qq, Qx)
+                    terms = rssr(og, ug, P0, Qx)
+                    abp[i, 0], abp[i, 1] = terms[7], terms[8]
+                pose(R, t, pa, 0, b, joint[b] == 0, origin, skew2, ug, q_start[j], rot, tmp)
         for n in range(N):
             g = n if G > 1 else 0
             if G > 1:                                            # every sample its own linkage

@@ -255,6 +255,7 @@ class Dynamics:
         elements, laws, power = self.element_wrenches(np.array([t]), Q1, qd[None], X, vel, S)
         Qw = generalized_forces(cm, X, S, work + laws)[0]
         return Qw + generalized_forces(cm, X, S, gravity + elements)[0], float(power[0]), float(Qw @ qd)
+
     def potential(self, q) -> float:
         """Gravity and spring energy (force x length): gravity measured from the design
         position, springs from their free length (or neutral, outside the free play)."""
@@ -378,18 +379,6 @@ class Dynamics:
                 seen[1].append(eq.q)
             return eq
 
-        def accel(eq, stuck):
-            """zdd and, resting on a stop, its multiplier."""
-            if stuck is None:
-                if k == 1:
-                    return eq.Fr / eq.Mr[0], 0.0
-                return np.linalg.solve(eq.Mr, eq.Fr), 0.0
-            j = stops[stuck][0]
-            Bj = eq.B[j]
-            K = np.block([[eq.Mr, Bj[:, None]], [Bj[None, :], np.zeros((1, 1))]])
-            x = np.linalg.solve(K, np.concatenate([eq.Fr, [-eq.b[j]]]))
-            return x[:k], -x[k]             # the stop's force along q_j: Mr zdd = Fr + B_j^T lambda
-
         y = np.concatenate([z0, zd0, [0.0, 0.0]])
         q0 = self.equations(times[0], z0, zd0, guess[0]).q
         for j, bound, side, _, where in stops:
@@ -400,7 +389,7 @@ class Dynamics:
         while True:
             todo = times[times > t] if segments else times[times >= t]
             failure = []
-            rhs, q_of, multiplier = self._integrand(stuck, stops, eq_at, accel, failure)
+            rhs, q_of, multiplier = self._integrand(stuck, stops, eq_at, failure)
             events = []
             for i, (j, bound, side, _, _) in enumerate(stops):
                 if i != stuck:
@@ -455,12 +444,24 @@ class Dynamics:
                               f"t = {t_ok:.9g} s ({at})", e.constraint, float(t_ok))
         return np.full(2 * self.k + 2, np.nan)
 
-    def _integrand(self, stuck, stops, eq_at, accel, failure):
+    @staticmethod
+    def _accelerations(eq: Equations, held: int | None):
+        """zdd and, with coordinate `held` resting on a stop, the stop's force along it
+        (a Lagrange multiplier: Mr zdd = Fr + B_j^T lambda with B_j zdd + b_j = 0)."""
+        if held is None:
+            return np.linalg.solve(eq.Mr, eq.Fr), 0.0
+        k, Bj = len(eq.Fr), eq.B[held]
+        K = np.block([[eq.Mr, Bj[:, None]], [Bj[None, :], np.zeros((1, 1))]])
+        x = np.linalg.solve(K, np.concatenate([eq.Fr, [-eq.b[held]]]))
+        return x[:k], -x[k]
+
+    def _integrand(self, stuck, stops, eq_at, failure):
         """rhs(t, y), q_of(t, y) and multiplier(t, y) for one segment of the integration:
         the compiled route in one call per evaluation, else the general equations.  A
         state the linkage cannot take (beyond a dead centre) gives NaN rates, so that
         the integrator rejects the step; failure keeps the error and the last good (t, y)."""
         c, k = self.compiled, self.k
+        held = None if stuck is None else stops[stuck][0]
         if c is None:
             def rhs(t, y):
                 try:
@@ -468,17 +469,16 @@ class Dynamics:
                 except SolveError as e:     # a trial state beyond a dead centre: the step is rejected
                     return self._beyond(e, t, failure)
                 failure[1:] = [(t, y)]
-                zdd, _ = accel(eq, stuck)
+                zdd, _ = self._accelerations(eq, held)
                 return np.concatenate([y[k:2 * k], zdd, [eq.power_dissipated, eq.power_applied]])
 
-            return rhs, lambda t, y: eq_at(t, y).q, lambda t, y: accel(eq_at(t, y), stuck)[1]
-        held = -1 if stuck is None else stops[stuck][0]
+            return rhs, lambda t, y: eq_at(t, y).q, lambda t, y: self._accelerations(eq_at(t, y), held)[1]
         laws = any(f is not None for f in self.forces)
         zero = np.zeros(k)
         last = [None, None]
 
         def rhs(t, y):
-            yd = c.derivative(y, self.force_laws(t) if laws else zero, held)
+            yd = c.derivative(y, self.force_laws(t) if laws else zero, -1 if held is None else held)
             if c.status >= 0:               # a trial state beyond a dead centre: the step is rejected
                 return self._beyond(self._dead_centre(c.status, y[:k]), t, failure)
             if failure:
@@ -513,12 +513,7 @@ class Dynamics:
                 if len(seen_t):
                     guess = seen[1][int(np.argmin(np.abs(seen_t - t)))]
                 eq = self.equations(t, Z[i], Zd[i], guess)
-                if stuck is None:
-                    Zdd[i] = np.linalg.solve(eq.Mr, eq.Fr)
-                else:
-                    j = stops[stuck][0]
-                    K = np.block([[eq.Mr, eq.B[j][:, None]], [eq.B[j][None, :], np.zeros((1, 1))]])
-                    Zdd[i] = np.linalg.solve(K, np.concatenate([eq.Fr, [-eq.b[j]]]))[:k]
+                Zdd[i] = self._accelerations(eq, None if stuck is None else stops[stuck][0])[0]
                 guess = Q[i] = eq.q
                 Qd[i], Qdd[i] = eq.B @ Zd[i], eq.B @ Zdd[i] + eq.b
                 if self.compiled is not None:
