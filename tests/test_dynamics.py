@@ -227,3 +227,11 @@ def test_forward_efforts_equal_the_force_laws():
     assert np.allclose(r.loads.effort["drive"], 3.0 * np.sin(2 * np.pi * t), atol=1e-6)
     free = Dynamics(pendulum(theta0=-30.0)).run(np.linspace(0.0, 0.5, 51))
     assert np.abs(free.loads.effort["swing"]).max() < 1e-9 * 9.81     # no force law: no effort
+
+
+def test_result_table_and_plot(tmp_path):
+    r = Dynamics(pendulum(damping=0.5, theta0=-30.0)).run(np.linspace(0.0, 0.5, 11))
+    df = r.to_pandas()
+    assert len(df) == 11 and {"time", "q:bar", "effort:swing", "energy.applied"} <= set(df.columns)
+    fig = r.plot(tmp_path / "d.png")
+    assert (tmp_path / "d.png").stat().st_size > 1000 and len(fig.axes) == 2

@@ -98,7 +98,10 @@ class DynamicsResult(ColumnTable):
             "energy.dissipated": self.dissipated, "energy.applied": self.applied}
 
     def plot(self, path=None):
-        return self.kinematics.plot(path)
+        """Coordinates and energies against time (matplotlib); see :mod:`aerolink.plotting`."""
+        from .plotting import plot_dynamics
+
+        return plot_dynamics(self, path)
 
 
 class Dynamics:
@@ -261,7 +264,7 @@ class Dynamics:
         position, springs from their free length (or neutral, outside the free play)."""
         cm, model = self.cm, self.model
         Q1 = q[None]
-        R, tt, S = fr = cm.frames(Q1)
+        R, tt, _ = fr = cm.frames(Q1)
         X = cm.positions(Q1, fr)
         E = 0.0
         for b, m, c, I in self.bodies:
@@ -393,12 +396,12 @@ class Dynamics:
             events = []
             for i, (j, bound, side, _, _) in enumerate(stops):
                 if i != stuck:
-                    ev = lambda t_, y_, j=j, bound=bound, side=side: side * (q_of(t_, y_)[j] - bound)  # noqa: E731
+                    ev = lambda t_, y_, j=j, bound=bound, side=side, q_of=q_of: side * (q_of(t_, y_)[j] - bound)  # noqa: E731
                     ev.terminal, ev.direction = True, 1.0
                     events.append((i, ev))
             if stuck is not None:
                 side = stops[stuck][2]
-                ev = lambda t_, y_, side=side: side * multiplier(t_, y_)  # noqa: E731
+                ev = lambda t_, y_, side=side, multiplier=multiplier: side * multiplier(t_, y_)  # noqa: E731
                 ev.terminal, ev.direction = True, 1.0
                 events.append((-1, ev))
 

@@ -87,3 +87,33 @@ def plot_loads(result, path=None):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="small")
     return _finish(fig, path)
+
+
+def plot_dynamics(result, path=None):
+    """A forward run: coordinates against time, and the energies with their balance
+    (kinetic + potential + dissipated - applied, constant when the run is right).
+
+    Parameters
+    ----------
+    result : DynamicsResult
+    path : file name to save the figure to (PNG, PDF, SVG by extension), optional
+    """
+    plt = _pyplot(path)
+
+    k = result.kinematics
+    u = k.units
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 7), layout="constrained")
+    for j, name in enumerate(k.coordinates):
+        axes[0].plot(k.values, k.q[:, j], label=f"{name} [{u['angle'] if k.is_angle[j] else u['length']}]")
+    axes[0].set_ylabel("q")
+    energy = {"kinetic": result.kinetic, "potential": result.potential, "dissipated": result.dissipated,
+              "applied (work in)": result.applied,
+              "balance": result.kinetic + result.potential + result.dissipated - result.applied}
+    for name, e in energy.items():
+        axes[1].plot(k.values, e, label=name, linestyle="--" if name == "balance" else "-")
+    axes[1].set_ylabel(f"energy [{u['force']} {u['length']}]")
+    axes[1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.legend(fontsize="small", ncol=2)
+        ax.grid(True, alpha=0.3)
+    return _finish(fig, path)

@@ -1,0 +1,598 @@
+"""The numba kernels, at module level so that numba caches them on disk.
+
+- :func:`run`: the closed-form kinematics of :mod:`aerolink.closedform`, sample by
+  sample (see that module for the method);
+- :func:`equations` and :func:`derivative`: the reduced equations of motion of
+  :mod:`aerolink.reduced`, built on :func:`run`.
+
+Imported lazily (by ``closedform.kernel()`` and ``reduced.Compiled``), so that
+importing aerolink stays cheap.  The first call compiles (a few seconds), later
+processes load the compiled code from ``__pycache__``.
+"""
+import numba
+import numpy as np
+
+
+# ---- closed-form kinematics ---------------------------------------------------------------
+
+
+@numba.njit(inline="always")
+def joint_frame(R, t, pa, g, b, axis, origin, ug, og):
+    """Body b's joint axis ug and origin og, global, from its parent's pose."""
+    for x in range(3):
+        ug[x] = R[pa, x, 0] * axis[g, b, 0] + R[pa, x, 1] * axis[g, b, 1] + R[pa, x, 2] * axis[g, b, 2]
+        og[x] = (R[pa, x, 0] * origin[g, b, 0] + R[pa, x, 1] * origin[g, b, 1]
+                 + R[pa, x, 2] * origin[g, b, 2] + t[pa, x])
+
+
+@numba.njit(inline="always")
+def pose(R, t, pa, g, b, revolute, origin, skew2, ug, qj, rot, tmp):
+    """Body b's rotation R[b] and translation t[b] at its coordinate qj."""
+    if revolute:
+        ss, cc_ = np.sin(qj), np.cos(qj)
+        for x in range(3):
+            for y in range(3):
+                rot[x, y] = (1.0 if x == y else 0.0) + ss * skew2[g, b, 0, x, y] + (1.0 - cc_) * skew2[g, b, 1, x, y]
+        for x in range(3):
+            for y in range(3):
+                R[b, x, y] = R[pa, x, 0] * rot[0, y] + R[pa, x, 1] * rot[1, y] + R[pa, x, 2] * rot[2, y]
+        for x in range(3):
+            tmp[x] = origin[g, b, x] - (rot[x, 0] * origin[g, b, 0] + rot[x, 1] * origin[g, b, 1] + rot[x, 2] * origin[g, b, 2])
+        for x in range(3):
+            t[b, x] = t[pa, x] + R[pa, x, 0] * tmp[0] + R[pa, x, 1] * tmp[1] + R[pa, x, 2] * tmp[2]
+    else:
+        for x in range(3):
+            t[b, x] = t[pa, x] + ug[x] * qj
+            for y in range(3):
+                R[b, x, y] = R[pa, x, y]
+
+
+@numba.njit(inline="always")
+def place(R, t, b, g, pat, p, out):
+    """Point p of body b (row b of R, t), global."""
+    for x in range(3):
+        out[x] = R[b, x, 0] * pat[g, p, 0] + R[b, x, 1] * pat[g, p, 1] + R[b, x, 2] * pat[g, p, 2] + t[b, x]
+
+
+@numba.njit(inline="always")
+def rssr(og, ug, P0, Qx):
+    """The RSSR loop of the moved point P0 turning about (og, ug), with the far
+    point Qx: P(t) = o + u ur + cos t p + sin t w, and |P - Q|^2 = L^2 reads
+    a cos t + b sin t = L^2 - |c|^2 - |p|^2.  Returns ur, p, w, a, b and
+    |c|^2 + |p|^2."""
+    r0, r1, r2 = P0[0] - og[0], P0[1] - og[1], P0[2] - og[2]
+    ur = ug[0] * r0 + ug[1] * r1 + ug[2] * r2
+    p0, p1, p2 = r0 - ug[0] * ur, r1 - ug[1] * ur, r2 - ug[2] * ur
+    w0 = ug[1] * r2 - ug[2] * r1
+    w1 = ug[2] * r0 - ug[0] * r2
+    w2 = ug[0] * r1 - ug[1] * r0
+    c0, c1, c2 = og[0] + ug[0] * ur - Qx[0], og[1] + ug[1] * ur - Qx[1], og[2] + ug[2] * ur - Qx[2]
+    aa = 2.0 * (c0 * p0 + c1 * p1 + c2 * p2)
+    bb = 2.0 * (c0 * w0 + c1 * w1 + c2 * w2)
+    return ur, p0, p1, p2, w0, w1, w2, aa, bb, c0 * c0 + c1 * c1 + c2 * c2 + p0 * p0 + p1 * p1 + p2 * p2
+
+
+@numba.njit(cache=True, fastmath=False)
+def run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
+        q, qd, qdd, X, V, A, ratio, failed):
+    """Solve every sample n of the driver values c, cd, cdd (N, nd) into
+    q, qd, qdd (N, n), X, V, A (N, np, 3) and the rod blocks' toggle ratios
+    (N, ops); q_start (n,) is the configuration the first sample continues
+    from.  Geometry (sign, origin, axis, skew2, pat, L0) has a leading
+    dimension G: 1 for one linkage along a motion, N for N variants, one
+    per sample, each continuing from q_start.  Returns (sample, op) of the
+    first dead centre, or (-1, -1); with variants, a variant with no real
+    root is marked in failed (N,) and filled with NaN instead."""
+    N = c.shape[0]
+    G = pat.shape[0]
+    nb = parent.shape[0]
+    nops = ops.shape[0]
+    R = np.zeros((nb + 1, 3, 3))
+    t = np.zeros((nb + 1, 3))
+    w = np.zeros((nb + 1, 3))
+    v0 = np.zeros((nb + 1, 3))
+    al = np.zeros((nb + 1, 3))
+    a0 = np.zeros((nb + 1, 3))
+    for k in range(3):
+        R[nb, k, k] = 1.0
+    qprev = q_start.copy()
+    nrod = L0.shape[1]
+    L = np.empty(nrod)
+    Ld = np.empty(nrod)
+    Ldd = np.empty(nrod)
+    ug = np.empty(3)
+    og = np.empty(3)
+    su = np.empty(3)
+    P0 = np.empty(3)
+    Qx = np.empty(3)
+    rot = np.empty((3, 3))
+    tmp = np.empty(3)
+    vQ = np.empty(3)
+    aQ = np.empty(3)
+    # (the sample loop below repeats these helpers' arithmetic inline: through the
+    # helpers it runs at 3.2 instead of 2.1 us per sample, measured on the seed)
+    # the RSSR terms (a, b) at q_start: a block whose (a, b) turns over between
+    # samples has passed through a singular position (a = b = 0, where the two
+    # branches cross); the fixed branch sign would jump to the other branch
+    abp = np.zeros((nops, 2))
+    if G == 1:
+        for i in range(nops):
+            kind, b, j, pp, qq = ops[i, 0], ops[i, 1], ops[i, 2], ops[i, 4], ops[i, 5]
+            pa = parent[b] if parent[b] >= 0 else nb
+            if kind == -1:
+                for x in range(3):
+                    t[b, x] = t[pa, x]
+                    for y in range(3):
+                        R[b, x, y] = R[pa, x, y]
+                continue
+            joint_frame(R, t, pa, 0, b, axis, origin, ug, og)
+            if kind == 1:
+                place(R, t, pa, 0, pat, pp, P0)
+                place(R, t, pbody[qq] if pbody[qq] >= 0 else nb, 0, pat, qq, Qx)
+                terms = rssr(og, ug, P0, Qx)
+                abp[i, 0], abp[i, 1] = terms[7], terms[8]
+            pose(R, t, pa, 0, b, joint[b] == 0, origin, skew2, ug, q_start[j], rot, tmp)
+    for n in range(N):
+        g = n if G > 1 else 0
+        if G > 1:                                            # every sample its own linkage
+            for x in range(qprev.shape[0]):
+                qprev[x] = q_start[x]
+        for r in range(nrod):
+            L[r] = L0[g, r]
+            Ld[r] = 0.0
+            Ldd[r] = 0.0
+        for k in range(drod.shape[0]):
+            if drod[k] >= 0:
+                L[drod[k]] += c[n, k]
+                Ld[drod[k]] = cd[n, k]
+                Ldd[drod[k]] = cdd[n, k]
+        bad = False
+        for i in range(nops):
+            kind, b, j, idx, pp, qq = ops[i, 0], ops[i, 1], ops[i, 2], ops[i, 3], ops[i, 4], ops[i, 5]
+            qj = qdj = qddj = ur = p0 = p1 = p2 = w0 = w1 = w2 = 0.0
+            P0x = P0y = P0z = vx = vy = vz = ex = ey = ez = den = Lr = Lrd = Lrdd = 0.0
+            pa = parent[b] if parent[b] >= 0 else nb
+            if kind == -1:                                   # fixed body: its parent's state
+                for x in range(3):
+                    t[b, x] = t[pa, x]
+                    w[b, x] = w[pa, x]
+                    v0[b, x] = v0[pa, x]
+                    al[b, x] = al[pa, x]
+                    a0[b, x] = a0[pa, x]
+                    for y in range(3):
+                        R[b, x, y] = R[pa, x, y]
+                continue
+            for x in range(3):                               # joint axis and origin, global
+                ug[x] = R[pa, x, 0] * axis[g, b, 0] + R[pa, x, 1] * axis[g, b, 1] + R[pa, x, 2] * axis[g, b, 2]
+                og[x] = (R[pa, x, 0] * origin[g, b, 0] + R[pa, x, 1] * origin[g, b, 1]
+                         + R[pa, x, 2] * origin[g, b, 2] + t[pa, x])
+            # spatial axis s = (u, o x u) for a revolute joint, (0, u) for a slider
+            if joint[b] == 0:
+                su[0] = og[1] * ug[2] - og[2] * ug[1]
+                su[1] = og[2] * ug[0] - og[0] * ug[2]
+                su[2] = og[0] * ug[1] - og[1] * ug[0]
+            else:
+                su[0] = ug[0]
+                su[1] = ug[1]
+                su[2] = ug[2]
+            if kind == 0:
+                qj, qdj, qddj = c[n, idx], cd[n, idx], cdd[n, idx]
+            else:
+                for x in range(3):
+                    P0[x] = (R[pa, x, 0] * pat[g, pp, 0] + R[pa, x, 1] * pat[g, pp, 1]
+                             + R[pa, x, 2] * pat[g, pp, 2] + t[pa, x])
+                fb = pbody[qq] if pbody[qq] >= 0 else nb
+                for x in range(3):
+                    Qx[x] = R[fb, x, 0] * pat[g, qq, 0] + R[fb, x, 1] * pat[g, qq, 1] + R[fb, x, 2] * pat[g, qq, 2] + t[fb, x]
+                vQ[0] = v0[fb, 0] + w[fb, 1] * Qx[2] - w[fb, 2] * Qx[1]
+                vQ[1] = v0[fb, 1] + w[fb, 2] * Qx[0] - w[fb, 0] * Qx[2]
+                vQ[2] = v0[fb, 2] + w[fb, 0] * Qx[1] - w[fb, 1] * Qx[0]
+                aQ[0] = a0[fb, 0] + al[fb, 1] * Qx[2] - al[fb, 2] * Qx[1] + w[fb, 1] * vQ[2] - w[fb, 2] * vQ[1]
+                aQ[1] = a0[fb, 1] + al[fb, 2] * Qx[0] - al[fb, 0] * Qx[2] + w[fb, 2] * vQ[0] - w[fb, 0] * vQ[2]
+                aQ[2] = a0[fb, 2] + al[fb, 0] * Qx[1] - al[fb, 1] * Qx[0] + w[fb, 0] * vQ[1] - w[fb, 1] * vQ[0]
+                Lr, Lrd, Lrdd = L[idx], Ld[idx], Ldd[idx]
+                if kind == 1:
+                    # RSSR: P(t) = o + r_par + cos t r_perp + sin t (u x r)
+                    r0, r1, r2 = P0[0] - og[0], P0[1] - og[1], P0[2] - og[2]
+                    ur = ug[0] * r0 + ug[1] * r1 + ug[2] * r2
+                    p0, p1, p2 = r0 - ug[0] * ur, r1 - ug[1] * ur, r2 - ug[2] * ur
+                    w0 = ug[1] * r2 - ug[2] * r1
+                    w1 = ug[2] * r0 - ug[0] * r2
+                    w2 = ug[0] * r1 - ug[1] * r0
+                    c0, c1, c2 = og[0] + ug[0] * ur - Qx[0], og[1] + ug[1] * ur - Qx[1], og[2] + ug[2] * ur - Qx[2]
+                    aa = 2.0 * (c0 * p0 + c1 * p1 + c2 * p2)
+                    bb = 2.0 * (c0 * w0 + c1 * w1 + c2 * w2)
+                    dd = Lr * Lr - (c0 * c0 + c1 * c1 + c2 * c2) - (p0 * p0 + p1 * p1 + p2 * p2)
+                    hb = np.hypot(aa, bb)
+                    k_ = dd / hb if hb > 0.0 else np.inf
+                    ratio[n, i] = abs(k_)
+                    if G == 1:
+                        hp = np.hypot(abp[i, 0], abp[i, 1])
+                        if hp > 0.0 and aa * abp[i, 0] + bb * abp[i, 1] < -0.5 * hb * hp:
+                            k_ = np.inf                      # through a singular position
+                        abp[i, 0], abp[i, 1] = aa, bb
+                    if not abs(k_) <= 1.0:
+                        if G == 1:
+                            return n, i
+                        bad = True
+                        break
+                    qj = np.arctan2(bb, aa) + sign[g, i] * np.arccos(k_)
+                    qj = qj - 2.0 * np.pi * np.floor((qj - qprev[j]) / (2.0 * np.pi) + 0.5)
+                else:
+                    # slider: P(s) = P0 + s u
+                    c0, c1, c2 = P0[0] - Qx[0], P0[1] - Qx[1], P0[2] - Qx[2]
+                    uc = ug[0] * c0 + ug[1] * c1 + ug[2] * c2
+                    disc = uc * uc - (c0 * c0 + c1 * c1 + c2 * c2) + Lr * Lr
+                    if disc < 0.0:
+                        ratio[n, i] = 1.0
+                        if G == 1:
+                            return n, i
+                        bad = True
+                        break
+                    qj = -uc + sign[g, i] * np.sqrt(disc)
+                    cs = (uc + qj) / Lr                      # cosine between rod and slide
+                    ratio[n, i] = np.sqrt(max(0.0, 1.0 - cs * cs))
+                # the moved point at the solved position, and its motion for qd_j = 1
+                if joint[b] == 0:
+                    ss, cc_ = np.sin(qj), np.cos(qj)
+                    P0x = og[0] + ug[0] * ur + cc_ * p0 + ss * w0
+                    P0y = og[1] + ug[1] * ur + cc_ * p1 + ss * w1
+                    P0z = og[2] + ug[2] * ur + cc_ * p2 + ss * w2
+                    dPx = ug[1] * (P0z - og[2]) - ug[2] * (P0y - og[1])
+                    dPy = ug[2] * (P0x - og[0]) - ug[0] * (P0z - og[2])
+                    dPz = ug[0] * (P0y - og[1]) - ug[1] * (P0x - og[0])
+                else:
+                    P0x, P0y, P0z = P0[0] + qj * ug[0], P0[1] + qj * ug[1], P0[2] + qj * ug[2]
+                    dPx, dPy, dPz = ug[0], ug[1], ug[2]
+                ex, ey, ez = P0x - Qx[0], P0y - Qx[1], P0z - Qx[2]
+                # velocity of P with qd_j = 0 (the parent's twist at P)
+                vx = v0[pa, 0] + w[pa, 1] * P0z - w[pa, 2] * P0y
+                vy = v0[pa, 1] + w[pa, 2] * P0x - w[pa, 0] * P0z
+                vz = v0[pa, 2] + w[pa, 0] * P0y - w[pa, 1] * P0x
+                den = ex * dPx + ey * dPy + ez * dPz
+                if kind == 1 and G == 1 and abs(den) <= 1e-4 * np.sqrt(
+                        (ex * ex + ey * ey + ez * ez) * (dPx * dPx + dPy * dPy + dPz * dPz)):
+                    ratio[n, i] = 1.0                        # the rod is normal to the point's path
+                    return n, i
+                qdj = (Lr * Lrd - (ex * (vx - vQ[0]) + ey * (vy - vQ[1]) + ez * (vz - vQ[2]))) / den
+                vx += dPx * qdj
+                vy += dPy * qdj
+                vz += dPz * qdj
+            # body state: rotation, translation, twist and its derivative (qdd_j = 0 first)
+            if joint[b] == 0:
+                ss, cc_ = np.sin(qj), np.cos(qj)
+                for x in range(3):
+                    for y in range(3):
+                        rot[x, y] = (1.0 if x == y else 0.0) + ss * skew2[g, b, 0, x, y] + (1.0 - cc_) * skew2[g, b, 1, x, y]
+                for x in range(3):
+                    for y in range(3):
+                        R[b, x, y] = R[pa, x, 0] * rot[0, y] + R[pa, x, 1] * rot[1, y] + R[pa, x, 2] * rot[2, y]
+                for x in range(3):
+                    tmp[x] = origin[g, b, x] - (rot[x, 0] * origin[g, b, 0] + rot[x, 1] * origin[g, b, 1] + rot[x, 2] * origin[g, b, 2])
+                for x in range(3):
+                    t[b, x] = t[pa, x] + R[pa, x, 0] * tmp[0] + R[pa, x, 1] * tmp[1] + R[pa, x, 2] * tmp[2]
+                for x in range(3):
+                    w[b, x] = w[pa, x] + ug[x] * qdj
+                # (w_p, v0_p) x* (u, o x u) qd_j
+                al[b, 0] = al[pa, 0] + (w[pa, 1] * ug[2] - w[pa, 2] * ug[1]) * qdj
+                al[b, 1] = al[pa, 1] + (w[pa, 2] * ug[0] - w[pa, 0] * ug[2]) * qdj
+                al[b, 2] = al[pa, 2] + (w[pa, 0] * ug[1] - w[pa, 1] * ug[0]) * qdj
+                a0[b, 0] = a0[pa, 0] + (w[pa, 1] * su[2] - w[pa, 2] * su[1] + v0[pa, 1] * ug[2] - v0[pa, 2] * ug[1]) * qdj
+                a0[b, 1] = a0[pa, 1] + (w[pa, 2] * su[0] - w[pa, 0] * su[2] + v0[pa, 2] * ug[0] - v0[pa, 0] * ug[2]) * qdj
+                a0[b, 2] = a0[pa, 2] + (w[pa, 0] * su[1] - w[pa, 1] * su[0] + v0[pa, 0] * ug[1] - v0[pa, 1] * ug[0]) * qdj
+            else:
+                for x in range(3):
+                    t[b, x] = t[pa, x] + ug[x] * qj
+                    w[b, x] = w[pa, x]
+                    al[b, x] = al[pa, x]
+                    for y in range(3):
+                        R[b, x, y] = R[pa, x, y]
+                a0[b, 0] = a0[pa, 0] + (w[pa, 1] * ug[2] - w[pa, 2] * ug[1]) * qdj
+                a0[b, 1] = a0[pa, 1] + (w[pa, 2] * ug[0] - w[pa, 0] * ug[2]) * qdj
+                a0[b, 2] = a0[pa, 2] + (w[pa, 0] * ug[1] - w[pa, 1] * ug[0]) * qdj
+            for x in range(3):
+                v0[b, x] = v0[pa, x] + su[x] * qdj
+            if kind != 0:
+                # acceleration of P with qdd_j = 0, then qdd_j from the rod's second derivative
+                ax = a0[b, 0] + al[b, 1] * P0z - al[b, 2] * P0y + w[b, 1] * vz - w[b, 2] * vy
+                ay = a0[b, 1] + al[b, 2] * P0x - al[b, 0] * P0z + w[b, 2] * vx - w[b, 0] * vz
+                az = a0[b, 2] + al[b, 0] * P0y - al[b, 1] * P0x + w[b, 0] * vy - w[b, 1] * vx
+                rx, ry, rz = vx - vQ[0], vy - vQ[1], vz - vQ[2]
+                qddj = (Lrd * Lrd + Lr * Lrdd - (rx * rx + ry * ry + rz * rz)
+                        - (ex * (ax - aQ[0]) + ey * (ay - aQ[1]) + ez * (az - aQ[2]))) / den
+            if joint[b] == 0:
+                for x in range(3):
+                    al[b, x] += ug[x] * qddj
+            for x in range(3):
+                a0[b, x] += su[x] * qddj
+            q[n, j] = qj
+            qd[n, j] = qdj
+            qdd[n, j] = qddj
+            qprev[j] = qj
+        if bad:                  # a variant that cannot assemble: NaN, and on to the next
+            failed[n] = True
+            for x in range(q.shape[1]):
+                q[n, x] = qd[n, x] = qdd[n, x] = np.nan
+            for p in range(pbody.shape[0]):
+                for x in range(3):
+                    X[n, p, x] = V[n, p, x] = A[n, p, x] = np.nan
+            continue
+        for p in range(pbody.shape[0]):                      # every point
+            b = pbody[p] if pbody[p] >= 0 else nb
+            for x in range(3):
+                X[n, p, x] = R[b, x, 0] * pat[g, p, 0] + R[b, x, 1] * pat[g, p, 1] + R[b, x, 2] * pat[g, p, 2] + t[b, x]
+            V[n, p, 0] = v0[b, 0] + w[b, 1] * X[n, p, 2] - w[b, 2] * X[n, p, 1]
+            V[n, p, 1] = v0[b, 1] + w[b, 2] * X[n, p, 0] - w[b, 0] * X[n, p, 2]
+            V[n, p, 2] = v0[b, 2] + w[b, 0] * X[n, p, 1] - w[b, 1] * X[n, p, 0]
+            A[n, p, 0] = (a0[b, 0] + al[b, 1] * X[n, p, 2] - al[b, 2] * X[n, p, 1]
+                          + w[b, 1] * V[n, p, 2] - w[b, 2] * V[n, p, 1])
+            A[n, p, 1] = (a0[b, 1] + al[b, 2] * X[n, p, 0] - al[b, 0] * X[n, p, 2]
+                          + w[b, 2] * V[n, p, 0] - w[b, 0] * V[n, p, 2])
+            A[n, p, 2] = (a0[b, 2] + al[b, 0] * X[n, p, 1] - al[b, 1] * X[n, p, 0]
+                          + w[b, 0] * V[n, p, 1] - w[b, 1] * V[n, p, 0])
+    return -1, -1
+
+
+# ---- reduced equations of motion ----------------------------------------------------------
+
+
+@numba.njit(inline="always")
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@numba.njit(inline="always")
+def dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@numba.njit(inline="always")
+def vec(a, i):
+    return (a[i, 0], a[i, 1], a[i, 2])
+
+
+@numba.njit(inline="always")
+def mat(M, v):
+    return (M[0, 0] * v[0] + M[0, 1] * v[1] + M[0, 2] * v[2], M[1, 0] * v[0] + M[1, 1] * v[1] + M[1, 2] * v[2],
+            M[2, 0] * v[0] + M[2, 1] * v[1] + M[2, 2] * v[2])
+
+
+@numba.njit(cache=True)
+def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, DF, z, zd, fext, out):
+    """Fill out = [Mr (k*k), Fr (k), KE, PE, damping power, applied power, q (n),
+    qdd at zdd = 0 (n), partial rates B^T (k*n)]; q continues from the q in out.
+    Returns -1, or the op index of a dead centre."""
+    nf, ns, nt, nsf, nl, k, n, npx, mt = DI[0], DI[1], DI[2], DI[3], DI[4], DI[5], DI[6], DI[7], DI[8]
+    o = 9
+    fb = DI[o:o + nf]
+    o += nf
+    spi = DI[o:o + 2 * ns].reshape((ns, 2))
+    o += 2 * ns
+    tsi = DI[o:o + nt]
+    o += nt
+    sfi = DI[o:o + 4 * nsf].reshape((nsf, 4))
+    o += 4 * nsf
+    stn = DI[o:o + nsf]
+    o += nsf
+    ldi = DI[o:o + 3 * nl].reshape((nl, 3))
+    unit, ell = DF[0], DF[1]
+    g = (DF[2], DF[3], DF[4])
+    o = 5
+    mass = DF[o:o + nf]
+    o += nf
+    I0 = DF[o:o + 9 * nf].reshape((nf, 3, 3))
+    o += 9 * nf
+    com0 = DF[o:o + 3 * nf].reshape((nf, 3))
+    o += 3 * nf
+    spf = DF[o:o + 5 * ns].reshape((ns, 5))
+    o += 5 * ns
+    tsf = DF[o:o + 4 * nt].reshape((nt, 4))
+    o += 4 * nt
+    sff = DF[o:o + 4 * nsf].reshape((nsf, 4))
+    o += 4 * nsf
+    su0 = DF[o:o + 3 * nsf].reshape((nsf, 3))
+    o += 3 * nsf
+    stx = DF[o:o + nsf * mt].reshape((nsf, mt))
+    o += nsf * mt
+    sty = DF[o:o + nsf * mt].reshape((nsf, mt))
+    o += nsf * mt
+    ldf = DF[o:o + 12 * nl].reshape((nl, 12))
+    o += 12 * nl
+    dscale = DF[o:o + k]
+
+    S = k + 1                       # sample 0: the actual rates; sample 1 + j: unit rate of z_j
+    c = np.empty((S, k))
+    cd = np.zeros((S, k))
+    cdd = np.zeros((S, k))
+    for s in range(S):
+        for j in range(k):
+            c[s, j] = z[j]
+        if s > 0:
+            cd[s, s - 1] = 1.0
+    for j in range(k):
+        cd[0, j] = zd[j]
+    q = np.zeros((S, n))
+    qd = np.zeros((S, n))
+    qdd = np.zeros((S, n))
+    X = np.zeros((S, npx, 3))
+    V = np.zeros((S, npx, 3))
+    A = np.zeros((S, npx, 3))
+    ratio = np.zeros((S, ops.shape[0]))
+    failed = np.zeros(S, dtype=np.bool_)
+    qo = k * k + k + 4
+    q_start = out[qo:qo + n].copy()
+    sample, op = run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
+                     q, qd, qdd, X, V, A, ratio, failed)
+    if sample >= 0:
+        return op
+    Mr = out[0:k * k].reshape((k, k))
+    Fr = out[k * k:k * k + k]
+    for i in range(k * k + k + 4):
+        out[i] = 0.0
+    KE = PE = Pd = Pa = 0.0
+    # frames: rotation, angular velocity per sample, angular acceleration at zdd = 0
+    R = np.empty((nf, 3, 3))
+    W = np.empty((nf, S, 3))
+    AL = np.empty((nf, 3))
+    for f in range(nf):
+        b0 = fb[f]
+        for i in range(3):
+            for x in range(3):
+                R[f, x, i] = (X[0, b0 + 1 + i, x] - X[0, b0, x]) / ell
+        for s in range(S):
+            w = (0.0, 0.0, 0.0)
+            for i in range(3):
+                e = (R[f, 0, i], R[f, 1, i], R[f, 2, i])
+                dv = vec(V[s], b0 + 1 + i)
+                v0 = vec(V[s], b0)
+                cr = cross(e, ((dv[0] - v0[0]) / ell, (dv[1] - v0[1]) / ell, (dv[2] - v0[2]) / ell))
+                w = (w[0] + 0.5 * cr[0], w[1] + 0.5 * cr[1], w[2] + 0.5 * cr[2])
+            W[f, s, 0], W[f, s, 1], W[f, s, 2] = w
+        w = vec(W[f], 0)
+        al = (0.0, 0.0, 0.0)
+        for i in range(3):
+            e = (R[f, 0, i], R[f, 1, i], R[f, 2, i])
+            wwe = cross(w, cross(w, e))
+            da, a0 = vec(A[0], b0 + 1 + i), vec(A[0], b0)
+            rel = ((da[0] - a0[0]) / ell - wwe[0], (da[1] - a0[1]) / ell - wwe[1], (da[2] - a0[2]) / ell - wwe[2])
+            cr = cross(e, rel)
+            al = (al[0] + 0.5 * cr[0], al[1] + 0.5 * cr[1], al[2] + 0.5 * cr[2])
+        AL[f, 0], AL[f, 1], AL[f, 2] = al
+    # inertia and gravity
+    Ig = np.empty((3, 3))
+    for f in range(nf):
+        m = mass[f]
+        if m == 0.0:
+            continue
+        b0 = fb[f]
+        for x in range(3):
+            for y in range(3):
+                acc = 0.0
+                for u in range(3):
+                    for v in range(3):
+                        acc += R[f, x, u] * I0[f, u, v] * R[f, y, v]
+                Ig[x, y] = acc
+        w = vec(W[f], 0)
+        Iw = mat(Ig, w)
+        gyro = cross(w, Iw)
+        Ial = mat(Ig, vec(AL, f))
+        rot = (Ial[0] + gyro[0], Ial[1] + gyro[1], Ial[2] + gyro[2])
+        a0 = vec(A[0], b0)
+        v0 = vec(V[0], b0)
+        KE += 0.5 * unit * (m * dot(v0, v0) + dot(w, Iw))
+        xc = vec(X[0], b0)
+        PE -= unit * m * (g[0] * (xc[0] - com0[f, 0]) + g[1] * (xc[1] - com0[f, 1]) + g[2] * (xc[2] - com0[f, 2]))
+        for j in range(k):
+            vj = vec(V[1 + j], b0)
+            wj = vec(W[f], 1 + j)
+            Fr[j] += unit * (m * dot(g, vj) - m * dot(vj, a0) - dot(wj, rot))
+            Iwj = mat(Ig, wj)
+            for l in range(k):
+                Mr[l, j] += unit * (m * dot(vec(V[1 + l], b0), vj) + dot(vec(W[f], 1 + l), Iwj))
+    # springs between points
+    for e_ in range(ns):
+        p, r = spi[e_, 0], spi[e_, 1]
+        d = (X[0, p, 0] - X[0, r, 0], X[0, p, 1] - X[0, r, 1], X[0, p, 2] - X[0, r, 2])
+        L = np.sqrt(dot(d, d))
+        nv = (d[0] / L, d[1] / L, d[2] / L)
+        Ld = dot(nv, (V[0, p, 0] - V[0, r, 0], V[0, p, 1] - V[0, r, 1], V[0, p, 2] - V[0, r, 2]))
+        kk, cc, Lf, pre, Ldes = spf[e_, 0], spf[e_, 1], spf[e_, 2], spf[e_, 3], spf[e_, 4]
+        T = kk * (L - Lf) + cc * Ld + pre
+        PE += 0.5 * kk * (L - Lf) ** 2 + pre * (L - Ldes)
+        Pd += cc * Ld * Ld
+        for j in range(k):
+            Fr[j] -= T * dot(nv, (V[1 + j, p, 0] - V[1 + j, r, 0], V[1 + j, p, 1] - V[1 + j, r, 1],
+                                  V[1 + j, p, 2] - V[1 + j, r, 2]))
+    # torsion springs on joint coordinates
+    for e_ in range(nt):
+        jc = tsi[e_]
+        kk, cc, neutral, half = tsf[e_, 0], tsf[e_, 1], tsf[e_, 2], tsf[e_, 3]
+        x = q[0, jc] - neutral
+        xe = np.sign(x) * max(abs(x) - half, 0.0)
+        tau = -kk * xe - cc * qd[0, jc]
+        PE += 0.5 * kk * xe * xe
+        Pd += cc * qd[0, jc] ** 2
+        for j in range(k):
+            Fr[j] += tau * qd[1 + j, jc]
+    # hinge moments: a torque sign * H about the hinge axis, on the surface
+    for e_ in range(nsf):
+        jc, f, fp, kind = sfi[e_, 0], sfi[e_, 1], sfi[e_, 2], sfi[e_, 3]
+        sg, a, bcoef, to_model = sff[e_, 0], sff[e_, 1], sff[e_, 2], sff[e_, 3]
+        delta = sg * q[0, jc] * to_model
+        if kind == 1:
+            H = np.interp(delta, stx[e_, :stn[e_]], sty[e_, :stn[e_]])
+        else:
+            H = a + bcoef * delta
+        u = (su0[e_, 0], su0[e_, 1], su0[e_, 2])
+        if fp >= 0:
+            u = mat(R[fp], u)
+        for j in range(k):
+            P = sg * H * dot(u, vec(W[f], 1 + j))
+            Fr[j] += P
+            Pa += P * zd[j]
+    # loads: force at a point, torque on a body, each with its per-input part
+    for e_ in range(nl):
+        p, f, dr = ldi[e_, 0], ldi[e_, 1], ldi[e_, 2]
+        val = z[dr] / dscale[dr] if dr >= 0 else 0.0
+        F = (ldf[e_, 0] + val * ldf[e_, 6], ldf[e_, 1] + val * ldf[e_, 7], ldf[e_, 2] + val * ldf[e_, 8])
+        T = (ldf[e_, 3] + val * ldf[e_, 9], ldf[e_, 4] + val * ldf[e_, 10], ldf[e_, 5] + val * ldf[e_, 11])
+        for j in range(k):
+            P = 0.0
+            if p >= 0:
+                P += dot(F, vec(V[1 + j], p))
+            if f >= 0:
+                P += dot(T, vec(W[f], 1 + j))
+            Fr[j] += P
+            Pa += P * zd[j]
+    # driver force laws act on their own independent coordinate
+    for j in range(k):
+        Fr[j] += fext[j]
+        Pa += fext[j] * zd[j]
+    out[k * k + k] = KE
+    out[k * k + k + 1] = PE
+    out[k * k + k + 2] = Pd
+    out[k * k + k + 3] = Pa
+    for x in range(n):
+        out[qo + x] = q[0, x]
+        out[qo + n + x] = qdd[0, x]
+    for j in range(k):
+        for x in range(n):
+            out[qo + 2 * n + j * n + x] = qd[1 + j, x]
+    return -1
+
+
+@numba.njit(cache=True)
+def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, DF, y, fext, held, out):
+    """dy/dt of y = [z, zd, dissipated, applied] (k + k + 2), out as in equations,
+    and its last entry: -1 or the op of a dead centre.  held >= 0: the
+    coordinate held at a stop (a Lagrange multiplier keeps its rate zero; the
+    multiplier, the stop's generalized force along that coordinate, is out[-2])."""
+    k, n = DI[5], DI[6]
+    z = y[:k].copy()
+    zd = y[k:2 * k].copy()
+    yd = np.zeros(2 * k + 2)
+    status = equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, DF, z, zd, fext,
+                       out)
+    out[out.shape[0] - 1] = status
+    if status >= 0:
+        return yd
+    qo = k * k + k + 4
+    m = k + 1 if held >= 0 else k
+    K = np.zeros((m, m))
+    r = np.zeros(m)
+    for i in range(k):
+        r[i] = out[k * k + i]
+        for j in range(k):
+            K[i, j] = out[i * k + j]
+    if held >= 0:
+        for i in range(k):
+            K[i, k] = K[k, i] = out[qo + 2 * n + i * n + held]
+        r[k] = -out[qo + n + held]
+    x = np.linalg.solve(K, r)
+    out[out.shape[0] - 2] = -x[k] if held >= 0 else 0.0     # the stop's force along the held coordinate
+    for i in range(k):
+        yd[i] = zd[i]
+        yd[k + i] = x[i]
+    yd[2 * k] = out[k * k + k + 2]
+    yd[2 * k + 1] = out[k * k + k + 3]
+    return yd
