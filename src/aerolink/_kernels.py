@@ -74,7 +74,7 @@ def rssr(og, ug, P0, Qx):
 
 @numba.njit(cache=True, fastmath=False)
 def run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
-        q, qd, qdd, X, V, A, ratio, failed):
+        q, qd, qdd, X, V, A, BS, ratio, failed):
     """Solve every sample n of the driver values c, cd, cdd (N, nd) into
     q, qd, qdd (N, n), X, V, A (N, np, 3) and the rod blocks' toggle ratios
     (N, ops); q_start (n,) is the configuration the first sample continues
@@ -330,6 +330,15 @@ def run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, 
                           + w[b, 2] * V[n, p, 0] - w[b, 0] * V[n, p, 2])
             A[n, p, 2] = (a0[b, 2] + al[b, 0] * X[n, p, 1] - al[b, 1] * X[n, p, 0]
                           + w[b, 0] * V[n, p, 1] - w[b, 1] * V[n, p, 0])
+        for b in range(BS.shape[1]):                         # body states, when asked for
+            for x in range(3):
+                for y in range(3):
+                    BS[n, b, 3 * x + y] = R[b, x, y]
+                BS[n, b, 9 + x] = t[b, x]
+                BS[n, b, 12 + x] = w[b, x]
+                BS[n, b, 15 + x] = v0[b, x]
+                BS[n, b, 18 + x] = al[b, x]
+                BS[n, b, 21 + x] = a0[b, x]
     return -1, -1
 
 
@@ -375,9 +384,9 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     stn = DI[o:o + nsf]
     o += nsf
     ldi = DI[o:o + 3 * nl].reshape((nl, 3))
-    unit, ell = DF[0], DF[1]
-    g = (DF[2], DF[3], DF[4])
-    o = 5
+    unit = DF[0]
+    g = (DF[1], DF[2], DF[3])
+    o = 4
     mass = DF[o:o + nf]
     o += nf
     I0 = DF[o:o + 9 * nf].reshape((nf, 3, 3))
@@ -417,12 +426,13 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     X = np.zeros((S, npx, 3))
     V = np.zeros((S, npx, 3))
     A = np.zeros((S, npx, 3))
+    BS = np.zeros((S, parent.shape[0], 24))
     ratio = np.zeros((S, ops.shape[0]))
     failed = np.zeros(S, dtype=np.bool_)
     qo = k * k + k + 4
     q_start = out[qo:qo + n].copy()
     sample, op = run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
-                     q, qd, qdd, X, V, A, ratio, failed)
+                     q, qd, qdd, X, V, A, BS, ratio, failed)
     if sample >= 0:
         return op
     Mr = out[0:k * k].reshape((k, k))
@@ -430,41 +440,38 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     for i in range(k * k + k + 4):
         out[i] = 0.0
     KE = PE = Pd = Pa = 0.0
-    # frames: rotation, angular velocity per sample, angular acceleration at zdd = 0
+    # body frames: rotation, angular velocity per sample, angular acceleration at zdd = 0,
+    # and the centre of mass: position, velocity per sample, acceleration at zdd = 0
     R = np.empty((nf, 3, 3))
     W = np.empty((nf, S, 3))
     AL = np.empty((nf, 3))
+    XC = np.empty((nf, 3))
+    VC = np.empty((nf, S, 3))
+    AC = np.empty((nf, 3))
     for f in range(nf):
-        b0 = fb[f]
-        for i in range(3):
-            for x in range(3):
-                R[f, x, i] = (X[0, b0 + 1 + i, x] - X[0, b0, x]) / ell
+        b = fb[f]
+        for x in range(3):
+            for y in range(3):
+                R[f, x, y] = BS[0, b, 3 * x + y]
+            AL[f, x] = BS[0, b, 18 + x]
+        xc = mat(R[f], (com0[f, 0], com0[f, 1], com0[f, 2]))
+        xc = (xc[0] + BS[0, b, 9], xc[1] + BS[0, b, 10], xc[2] + BS[0, b, 11])
+        XC[f, 0], XC[f, 1], XC[f, 2] = xc
         for s in range(S):
-            w = (0.0, 0.0, 0.0)
-            for i in range(3):
-                e = (R[f, 0, i], R[f, 1, i], R[f, 2, i])
-                dv = vec(V[s], b0 + 1 + i)
-                v0 = vec(V[s], b0)
-                cr = cross(e, ((dv[0] - v0[0]) / ell, (dv[1] - v0[1]) / ell, (dv[2] - v0[2]) / ell))
-                w = (w[0] + 0.5 * cr[0], w[1] + 0.5 * cr[1], w[2] + 0.5 * cr[2])
+            w = (BS[s, b, 12], BS[s, b, 13], BS[s, b, 14])
             W[f, s, 0], W[f, s, 1], W[f, s, 2] = w
-        w = vec(W[f], 0)
-        al = (0.0, 0.0, 0.0)
-        for i in range(3):
-            e = (R[f, 0, i], R[f, 1, i], R[f, 2, i])
-            wwe = cross(w, cross(w, e))
-            da, a0 = vec(A[0], b0 + 1 + i), vec(A[0], b0)
-            rel = ((da[0] - a0[0]) / ell - wwe[0], (da[1] - a0[1]) / ell - wwe[1], (da[2] - a0[2]) / ell - wwe[2])
-            cr = cross(e, rel)
-            al = (al[0] + 0.5 * cr[0], al[1] + 0.5 * cr[1], al[2] + 0.5 * cr[2])
-        AL[f, 0], AL[f, 1], AL[f, 2] = al
+            wx = cross(w, xc)
+            VC[f, s, 0], VC[f, s, 1], VC[f, s, 2] = BS[s, b, 15] + wx[0], BS[s, b, 16] + wx[1], BS[s, b, 17] + wx[2]
+        ax = cross(vec(AL, f), xc)
+        wv = cross(vec(W[f], 0), vec(VC[f], 0))
+        for x in range(3):
+            AC[f, x] = BS[0, b, 21 + x] + ax[x] + wv[x]
     # inertia and gravity
     Ig = np.empty((3, 3))
     for f in range(nf):
         m = mass[f]
         if m == 0.0:
             continue
-        b0 = fb[f]
         for x in range(3):
             for y in range(3):
                 acc = 0.0
@@ -477,18 +484,18 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
         gyro = cross(w, Iw)
         Ial = mat(Ig, vec(AL, f))
         rot = (Ial[0] + gyro[0], Ial[1] + gyro[1], Ial[2] + gyro[2])
-        a0 = vec(A[0], b0)
-        v0 = vec(V[0], b0)
+        a0 = vec(AC, f)
+        v0 = vec(VC[f], 0)
         KE += 0.5 * unit * (m * dot(v0, v0) + dot(w, Iw))
-        xc = vec(X[0], b0)
+        xc = vec(XC, f)
         PE -= unit * m * (g[0] * (xc[0] - com0[f, 0]) + g[1] * (xc[1] - com0[f, 1]) + g[2] * (xc[2] - com0[f, 2]))
         for j in range(k):
-            vj = vec(V[1 + j], b0)
+            vj = vec(VC[f], 1 + j)
             wj = vec(W[f], 1 + j)
             Fr[j] += unit * (m * dot(g, vj) - m * dot(vj, a0) - dot(wj, rot))
             Iwj = mat(Ig, wj)
             for l in range(k):
-                Mr[l, j] += unit * (m * dot(vec(V[1 + l], b0), vj) + dot(vec(W[f], 1 + l), Iwj))
+                Mr[l, j] += unit * (m * dot(vec(VC[f], 1 + l), vj) + dot(vec(W[f], 1 + l), Iwj))
     # springs between points
     for e_ in range(ns):
         p, r = spi[e_, 0], spi[e_, 1]
@@ -588,7 +595,10 @@ def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dr
         for i in range(k):
             K[i, k] = K[k, i] = out[qo + 2 * n + i * n + held]
         r[k] = -out[qo + n + held]
-    x = np.linalg.solve(K, r)
+    if m == 1:
+        x = r / K[0, 0]
+    else:
+        x = np.linalg.solve(K, r)
     out[out.shape[0] - 2] = -x[k] if held >= 0 else 0.0     # the stop's force along the held coordinate
     for i in range(k):
         yd[i] = zd[i]

@@ -204,6 +204,10 @@ def kernel():
     return run
 
 
+_NO_BODIES = np.zeros((0, 0, 24))
+"""The kernel's body-state output, not asked for (the reduced equations ask for it)."""
+
+
 def _output(shape) -> np.ndarray:
     """A zeroed output array.  Large ones come from an anonymous mmap: numpy
     asks the kernel for transparent huge pages, whose first touch can cost
@@ -241,7 +245,8 @@ def solve(prog: Program, cm: CompiledModel, c, cd, cdd, q_start=None, geom: Geom
         raise ValueError(f"{g.size} geometry variants for {N} samples")
     sample, op = kernel()(prog.ops, g.sign, cm.body_parent, cm.body_joint, g.origin, g.axis, g.skew,
                           cm.point_body, g.point_at, g.length, cm.driver_rod,
-                          f(c, dtype=float), f(cd, dtype=float), f(cdd, dtype=float), start, q, qd, qdd, X, V, A, ratio, bad)
+                          f(c, dtype=float), f(cd, dtype=float), f(cdd, dtype=float), start, q, qd, qdd, X, V, A,
+                          _NO_BODIES, ratio, bad)
     failed = None if sample < 0 else (int(sample), cm.rod_names[prog.ops[op, 3]])
     if geom is not None and geom.size > 1:
         failed = bad

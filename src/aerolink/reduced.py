@@ -1,13 +1,11 @@
 """The reduced equations of motion compiled with numba (Kane's equations).
 
 Where the closed-form kernel of issue 3 solves a linkage, it also gives, for
-the independent coordinates z (the released drivers), every point's velocity
-for a unit rate of each z_k (the partial velocities) and every point's
-acceleration at zdd = 0.  Four frame points on each body that carries mass or
-moments (its centre of mass ``c`` and ``c + l e_i``, i = x, y, z, at the
-design position) give the body's rotation ``R = [e_1 e_2 e_3]``, its angular
-velocity ``w = 1/2 sum_i e_i x (v_i - v_c) / l`` and angular acceleration
-``al = 1/2 sum_i e_i x ((a_i - a_c) / l - w x (w x e_i))``.  Then
+the independent coordinates z (the released drivers), every body's pose and
+twist for a unit rate of each z_k (the partial velocities and angular
+velocities) and its accelerations at zdd = 0.  For each body with mass, at
+its centre of mass c (velocity v_c, acceleration a_c0 at zdd = 0) with its
+angular velocity w, angular acceleration al_0 and inertia I = R I_0 R^T:
 
     Mr_kl = sum_b m v_c,k . v_c,l + w_k . I w_l
     Fr_k  = sum (applied forces . partial velocities)
@@ -67,20 +65,15 @@ class Compiled:
                         | {body[ld.body] for ld in model.loads.values() if ld.body in body})
         framed = [b for b in framed if b >= 0]
         frame = {b: i for i, b in enumerate(framed)}
-        self.ell = ell = model.size()
-        extra_at, extra_body, fb, masses, I0, com0 = [], [], [], [], [], []
+        fb, masses, I0, com0 = [], [], [], []
         for b in framed:
             m, c, I = mass_of.get(b, (0.0, cm.joint_origin[b], np.zeros((3, 3))))
-            fb.append(npt + len(extra_at))
-            extra_at += [c] + [c + ell * e for e in np.eye(3)]
-            extra_body += [b] * 4
+            fb.append(b)
             masses.append(m)
             I0.append(I)
             com0.append(c)
         self.kernel_args = (prog.ops, geo.sign, cm.body_parent, cm.body_joint, geo.origin, geo.axis, geo.skew,
-                            np.concatenate([cm.point_body, np.asarray(extra_body, dtype=cm.point_body.dtype)]),
-                            np.concatenate([geo.point_at, np.asarray(extra_at, dtype=float).reshape(1, -1, 3)], axis=1),
-                            geo.length, cm.driver_rod)
+                            cm.point_body, geo.point_at, geo.length, cm.driver_rod)
         springs = [el for el in model.elements.values() if el.type == "spring"]
         torsions = [el for el in model.elements.values() if el.type == "torsion_spring"]
         spi, spf = [], []
@@ -133,10 +126,10 @@ class Compiled:
                     drivers.index(per.driver) if per is not None else -1]
             ldf += v(ld.force) + v(ld.torque) + (v(per.force) + v(per.torque) if per is not None else [0.0] * 6)
         nl = len(ldi) // 3
-        self.DI = np.asarray([len(framed), len(springs), len(torsions), len(signs), nl, k, n,
-                              npt + len(extra_at), mt] + fb + spi + tsi + sfi + [len(x) for x, _ in tables] + ldi,
+        self.DI = np.asarray([len(framed), len(springs), len(torsions), len(signs), nl, k, n, npt, mt]
+                             + fb + spi + tsi + sfi + [len(x) for x, _ in tables] + ldi,
                              dtype=np.int64)
-        self.DF = np.concatenate([[dyn.unit, ell], dyn.gravity, masses, np.ravel(I0), np.ravel(com0), spf, tsf, sff,
+        self.DF = np.concatenate([[dyn.unit], dyn.gravity, masses, np.ravel(I0), np.ravel(com0), spf, tsf, sff,
                                   su0, stx.ravel(), sty.ravel(), ldf, cm.driver_scale]).astype(float)
         self.k, self.n = k, n
         self.out = np.zeros(k * k + k + 4 + 2 * n + k * n + 2)
