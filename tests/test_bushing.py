@@ -8,6 +8,8 @@
   checks the rotation-vector Jacobian by an independent route.
 - Energy balance of a damped forward run; a loop opened by a bushing.
 """
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -94,3 +96,14 @@ def test_bad_bushings(patch, location):
     with pytest.raises(al.ModelError) as e:
         al.model_from_dict(d)
     assert e.value.location == location
+
+
+def test_check_names_the_free_coordinates(capsys):
+    import json
+
+    from aerolink.cli import main
+
+    path = str(Path(__file__).resolve().parents[1] / "examples" / "iftomm" / "a02_four_bar_compliant.yaml")
+    assert main(["check", path, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["dof_with_drivers"] == 2 and out["free_coordinates"] == ["crank2", "crank3"]

@@ -278,12 +278,20 @@ def _run(args) -> int:
         cm = compile_model(model)
         st = analyse(cm, model)
         solution = closedform.describe(closedform.plan(cm, st), cm)
+        free = ()
+        if st.dof_with_drivers > 0:
+            from .dynamics import free_coordinates
+
+            free = free_coordinates(model)[1]
         if args.json:
-            print(json.dumps(st.to_dict() | {"solution": solution}, indent=2))
+            print(json.dumps(st.to_dict() | {"solution": solution, "free_coordinates": list(free)}, indent=2))
         else:
             how = ("closed form, block by block: " + "; ".join(f"{b['equation']} -> {b['unknown']} ({b['kind']})"
                                                              for b in solution["blocks"])
                    if solution["method"] == "closed-form" else "Newton-Raphson (not every block has a closed form)")
+            if free:
+                how = (f"kinematics needs drivers for {st.dof_with_drivers} more freedom(s); forward dynamics "
+                       f"takes {', '.join(free)} as independent coordinates")
             print(f"{st}\nsolution          {how}")
         return 0
     if args.command == "report":

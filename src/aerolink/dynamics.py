@@ -112,7 +112,7 @@ class Dynamics:
 
         if route not in ("auto", "general"):
             raise ModelError("route", f"unknown route {route!r} (expected 'auto' or 'general')")
-        model, self.free = _with_free_coordinates(model)
+        model, self.free = free_coordinates(model)
         self.model = model
         self.kin = kin = Kinematics(model)
         cm = self.cm = kin.cm
@@ -563,7 +563,7 @@ class Dynamics:
         return freq, shapes
 
 
-def _with_free_coordinates(model):
+def free_coordinates(model):
     """The model with a coordinate driver on each coordinate that neither the
     constraints nor the drivers fix (e.g. a loop opened by a bushing or a spring in
     place of a rod), so that forward dynamics takes it as an independent
