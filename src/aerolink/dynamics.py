@@ -420,6 +420,9 @@ class Dynamics:
             if which < 0:                           # the stop lets go
                 stuck = None
                 continue
+            if stuck is not None:                   # resting on one stop and hitting another
+                raise SolveError(f"forward dynamics stopped at t = {t:.6g} s: {stops[which][4]} is hit while "
+                                 f"{stops[stuck][4]} holds; two stops in contact at once are not supported", at=t)
             impacts += 1
             if impacts > MAX_IMPACTS:
                 raise SolveError(f"forward dynamics stopped: more than {MAX_IMPACTS} impacts at the stops", at=t)

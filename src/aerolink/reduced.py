@@ -38,7 +38,8 @@ def _compiled():
 class Compiled:
     """The reduced equations of a :class:`aerolink.dynamics.Dynamics` in one compiled
     call; built by :meth:`build`, which returns None where the closed-form kernel
-    does not solve the linkage (the Dynamics then uses its general route).
+    does not solve the linkage, or the model has bushings (the Dynamics then uses
+    its general route).
 
     After ``status = self(z, zd, fext)`` (status -1, or the op index of a dead
     centre) or :meth:`derivative`: ``Mr`` (k, k), ``Fr`` (k,), ``kinetic``, ``potential``,
