@@ -1,6 +1,6 @@
 """Forward dynamics of the seed linkage: aerolink against Exudyn, wall time, real-time factor and accuracy.
 
-    python benchmarks/dynamics.py [--t-end 10] [--rtol 1e-4 1e-5 1e-6 1e-8] [--h 1e-4 1e-3 1e-2]
+    python benchmarks/dynamics.py [--t-end 10] [--rtol 1e-4 3e-5 1e-5 1e-6 1e-8] [--h 1e-4 1e-3 1e-2]
 
 The seed aileron linkage (examples/aileron.yaml: six bodies on revolute joints to
 the wing, five rods, masses, gravity, thin-aerofoil hinge moments) with a
@@ -360,7 +360,7 @@ def table(rows) -> list[str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--t-end", type=float, default=10.0, help="simulated time, s (default 10)")
-    ap.add_argument("--rtol", type=float, nargs="+", default=[1e-4, 1e-5, 1e-6, 1e-8], help="aerolink tolerances")
+    ap.add_argument("--rtol", type=float, nargs="+", default=[1e-4, 3e-5, 1e-5, 1e-6, 1e-8], help="aerolink tolerances")
     ap.add_argument("--repeats", type=int, default=3, help="timed aerolink runs per rtol (best reported)")
     ap.add_argument("--h", type=float, nargs="+", default=[1e-4, 1e-3, 1e-2], help="Exudyn step sizes, s")
     ap.add_argument("--no-pin", action="store_true", help="do not pin this process to CPU 0")

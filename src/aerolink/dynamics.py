@@ -37,8 +37,9 @@ model's force unit by ``mass_kg * length_m / force_N``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import NamedTuple
+import functools
+from dataclasses import dataclass, field
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -85,7 +86,12 @@ class DynamicsResult(ColumnTable):
     potential: np.ndarray
     dissipated: np.ndarray
     applied: np.ndarray
-    loads: LoadsResult
+    loads_of: Callable = field(repr=False)
+
+    @functools.cached_property
+    def loads(self) -> LoadsResult:
+        """Efforts, rod forces and reactions along the motion (computed when first asked for)."""
+        return self.loads_of()
 
     def __len__(self) -> int:
         return len(self.kinematics)
@@ -514,20 +520,28 @@ class Dynamics:
         kinetic, potential = np.zeros(N), np.zeros(N)
         guess, i = np.zeros(cm.n), 0
         seen_t = np.asarray(seen[0])
+        c = self.compiled
         for t_seg, _, stuck in segments:
+            held = None if stuck is None else stops[stuck][0]
             for t in t_seg:
+                if c is not None:           # one compiled call a sample; the kinematics follow in one batch
+                    yd = c.derivative(Y[:, i], self.force_laws(t), -1 if held is None else held)
+                    if c.status >= 0:
+                        raise self._dead_centre(c.status, Z[i])
+                    Zdd[i] = yd[k:2 * k]
+                    kinetic[i], potential[i] = c.energies[:2]
+                    Q[i] = c.q                  # the start of the batch below (whole turns)
+                    i += 1
+                    continue
                 if len(seen_t):
                     guess = seen[1][int(np.argmin(np.abs(seen_t - t)))]
                 eq = self.equations(t, Z[i], Zd[i], guess)
-                Zdd[i] = self._accelerations(eq, None if stuck is None else stops[stuck][0])[0]
+                Zdd[i] = self._accelerations(eq, held)[0]
                 guess = Q[i] = eq.q
                 Qd[i], Qdd[i] = eq.B @ Zd[i], eq.B @ Zdd[i] + eq.b
-                if self.compiled is not None:
-                    kinetic[i], potential[i] = self.compiled.energies[:2]
-                else:
-                    kinetic[i], potential[i] = self.energies(Q[i], Qd[i])
+                kinetic[i], potential[i] = self.energies(Q[i], Qd[i])
                 i += 1
-        if self.compiled is not None:
+        if c is not None:
             Q, Qd, Qdd, X, V, A, *_ = solve(self.kin.program, cm, Z, Zd, Zdd, Q[0])
         else:
             fr = cm.frames(Q)
@@ -540,7 +554,7 @@ class Dynamics:
         conv = np.where(cm.is_angle, 1.0 / self.model.angle_scale(), 1.0)
         kres = KinematicsResult("time", T, cm.coordinates, cm.is_angle, Q * conv, Qd * conv, Qdd * conv,
                                 cm.point_names, X, V, A, res, self.model.units.model_dump())
-        return DynamicsResult(kres, kinetic, potential, Y[-2], Y[-1], _loads(self, kres, Z / cm.driver_scale))
+        return DynamicsResult(kres, kinetic, potential, Y[-2], Y[-1], lambda: _loads(self, kres, Z / cm.driver_scale))
 
     def modes(self, at=None, h: float = 1e-6):
         """Natural frequencies (Hz, ascending) and mode shapes (k, k) about z = at (model units).
