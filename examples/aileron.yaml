@@ -46,3 +46,6 @@ surfaces:
           hinge_moment: {ch0: 0, ch_alpha: -0.565, ch_delta: -0.944, q: 0.001313, S: 375000, c: 250, alpha: 2}}
   left:  {body: aileron_l, trailing_edge: TE_l,
           hinge_moment: {ch0: 0, ch_alpha: -0.565, ch_delta: -0.944, q: 0.001313, S: 375000, c: 250, alpha: 2}}
+# Forward dynamics (aerolink dynamics) releases the stick from 5 deg, at rest; the
+# hinge moments centre it (about 6.2 Hz, aerolink modes).  Kinematics ignores this.
+initial: {stick: {q: 5, qd: 0}}

@@ -67,6 +67,7 @@ def aileron_builder() -> ModelBuilder:
             ("aileron_l", 4.0, [660, -2580, 0], [750000, 20833, 770833, 0, 0, 0])]:
         b._d["bodies"][body] |= {"mass": mass, "com": com, "inertia": inertia}
     b._d["gravity"] = [0, 0, -9810]
+    b._d["initial"] = {"stick": {"q": 5, "qd": 0}}        # forward dynamics: released from 5 deg
     return b
 
 
