@@ -54,10 +54,11 @@ def arm_on_arm(damping=0.0):
     return al.model_from_dict(d)
 
 
-@pytest.mark.parametrize("z", [[0.05, -0.02], [0.9, -1.3]])
-def test_bushing_forces_are_minus_the_gradient_of_its_energy(z):
-    dyn = Dynamics(arm_on_arm())
-    assert dyn.free == ("a1", "a2") and dyn.route == "general"
+@pytest.mark.parametrize("route", ["auto", "general"])
+@pytest.mark.parametrize("z", [[0.05, -0.02], [0.9, -1.3], [2.6, 0.7]])
+def test_bushing_forces_are_minus_the_gradient_of_its_energy(z, route):
+    dyn = Dynamics(arm_on_arm(), route)
+    assert dyn.free == ("a1", "a2") and dyn.route == {"auto": "compiled", "general": "general"}[route]
     z, zero, guess = np.asarray(z), np.zeros(2), np.zeros(2)
     Fr = dyn.equations(0.0, z, zero, guess).Fr
     h = 1e-6
@@ -68,10 +69,11 @@ def test_bushing_forces_are_minus_the_gradient_of_its_energy(z):
         assert np.isclose(Fr[i], -(Vp - Vm) / (2 * h), rtol=1e-6, atol=1e-8 * np.abs(Fr).max())
 
 
-def test_damped_bushing_energy_balance():
+@pytest.mark.parametrize("route", ["auto", "general"])
+def test_damped_bushing_energy_balance(route):
     d = arm_on_arm(damping=0.05).to_dict()
     d["initial"] = {"a1": {"q": 0.2, "qd": 0.0}, "a2": {"q": -0.1, "qd": 1.0}}
-    r = Dynamics(al.model_from_dict(d)).run(np.linspace(0.0, 0.5, 51))
+    r = Dynamics(al.model_from_dict(d), route).run(np.linspace(0.0, 0.5, 51))
     E = r.kinetic + r.potential + r.dissipated
     assert r.dissipated[-1] > 0.01 * E[0]
     assert np.abs(E - E[0]).max() < 1e-6 * E[0]

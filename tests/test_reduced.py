@@ -3,8 +3,8 @@
 - The general route of Dynamics (joint-space mass matrix M, velocity terms h and the
   statics' generalized forces, reduced with B = dq/dz from the kinematics) computes the
   same Mr, Fr, q, B and b by other formulas: agreement to 1e-10 relative, on models with
-  every force element, bodies on bodies, a slider, tilted axes and two independent
-  coordinates.
+  every force element (a bushing too), bodies on bodies, a slider, tilted axes and two
+  independent coordinates.
 - Conservative forces: Fr(z, zd = 0) = -dV/dz by central differences of the potential.
 - Kinetic energy: Mr = d^2 T / dzd^2 (T is quadratic in zd) by central differences.
 """
@@ -39,9 +39,14 @@ def seed_everything():
     return al.model_from_dict(d)
 
 
+_A = np.random.default_rng(11).normal(size=(6, 6))
+BUSHING_K = _A @ _A.T + 6 * np.eye(6)          # symmetric positive definite, with coupling terms
+
+
 def two_inputs():
     """k = 2: an arm on a crank (a body on a body, both driven), a rod from the arm to a
-    rocker on a tilted axis, a slider pushed by a second rod; masses everywhere (m, N, kg)."""
+    rocker on a tilted axis, a slider pushed by a second rod, a bushing from the arm to
+    the rocker; masses everywhere (m, N, kg)."""
     b = al.ModelBuilder("two inputs", units={"length": "m", "angle": "deg"})
     b.add_revolute("crank", [0, 0, 0], [0, 0.1, 1])
     b.add_revolute("arm", [0.3, 0, 0], [0.2, 0, 1], parent="crank")
@@ -63,7 +68,9 @@ def two_inputs():
     d["gravity"] = [0.5, -9.81, -1.0]
     d["elements"] = {"s": {"type": "spring", "between": ["S", "R"], "stiffness": 40.0, "damping": 2.0,
                            "free_length": 1.0, "preload": 3.0},
-                     "t": {"type": "torsion_spring", "coordinate": "slider", "stiffness": 100.0, "damping": 1.0}}
+                     "t": {"type": "torsion_spring", "coordinate": "slider", "stiffness": 100.0, "damping": 1.0},
+                     "bush": {"type": "bushing", "bodies": ["arm", "rocker"], "at": [0.7, 0.2, 0.03],
+                              "stiffness": BUSHING_K.tolist(), "damping": (0.3 * BUSHING_K / BUSHING_K.max()).tolist()}}
     d["loads"] = {"p": {"body": "arm", "point": "T", "force": [1, 2, 3], "torque": [0.1, 0.2, 0.3],
                         "per_input": {"driver": "b", "torque": [0, 0, 0.5]}}}
     return al.model_from_dict(d)
@@ -103,7 +110,8 @@ def conservative(model_dict):
     """Only gravity and springs (no damping, loads, hinge moments or force laws)."""
     d = dict(model_dict)
     d["surfaces"], d["loads"] = {}, {}
-    d["elements"] = {k: v | {"damping": 0.0} for k, v in d.get("elements", {}).items()}
+    d["elements"] = {k: v | {"damping": [0.0] * 6 if v["type"] == "bushing" else 0.0}
+                     for k, v in d.get("elements", {}).items()}
     d["drivers"] = {k: {kk: vv for kk, vv in v.items() if kk != "force"} for k, v in d["drivers"].items()}
     return al.model_from_dict(d)
 

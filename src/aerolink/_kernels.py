@@ -367,12 +367,48 @@ def mat(M, v):
 
 
 @numba.njit(cache=True)
+def rotvec_jinv(Rr):
+    """The rotation vector theta of a rotation matrix and J_l^-1(theta), the inverse of
+    SO(3)'s left Jacobian (d theta = J^-1 d phi for a rotation d phi on the left)."""
+    tr = Rr[0, 0] + Rr[1, 1] + Rr[2, 2]
+    c = min(1.0, max(-1.0, 0.5 * (tr - 1.0)))
+    a = np.arccos(c)
+    s0, s1, s2 = 0.5 * (Rr[2, 1] - Rr[1, 2]), 0.5 * (Rr[0, 2] - Rr[2, 0]), 0.5 * (Rr[1, 0] - Rr[0, 1])
+    if a < 1e-4:
+        f = 1.0 + a * a / 6.0
+        th = (s0 * f, s1 * f, s2 * f)
+    elif a > np.pi - 1e-4:                  # near a half turn: the axis from the symmetric part
+        i = 0
+        if Rr[1, 1] > Rr[i, i]:
+            i = 1
+        if Rr[2, 2] > Rr[i, i]:
+            i = 2
+        col = (0.5 * (Rr[0, i] + Rr[i, 0]), 0.5 * (Rr[1, i] + Rr[i, 1]), 0.5 * (Rr[2, i] + Rr[i, 2]))
+        lst = [col[0], col[1], col[2]]
+        lst[i] = 0.5 * (Rr[i, i] + 1.0)
+        nrm = np.sqrt(lst[0] ** 2 + lst[1] ** 2 + lst[2] ** 2)
+        k0, k1, k2 = lst[0] / nrm, lst[1] / nrm, lst[2] / nrm
+        if k0 * s0 + k1 * s1 + k2 * s2 < 0.0:
+            k0, k1, k2 = -k0, -k1, -k2
+        th = (a * k0, a * k1, a * k2)
+    else:
+        f = a / np.sin(a)
+        th = (s0 * f, s1 * f, s2 * f)
+    K = np.zeros((3, 3))
+    K[0, 1], K[0, 2], K[1, 2] = -th[2], th[1], -th[0]
+    K[1, 0], K[2, 0], K[2, 1] = th[2], -th[1], th[0]
+    cc = 1.0 / 12.0 + a * a / 720.0 if a < 1e-4 else 1.0 / (a * a) - (1.0 + np.cos(a)) / (2.0 * a * np.sin(a))
+    J = np.eye(3) - 0.5 * K + cc * (K @ K)
+    return th, J
+
+
+@numba.njit(cache=True)
 def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, DF, z, zd, fext, out):
     """Fill out = [Mr (k*k), Fr (k), KE, PE, damping power, applied power, q (n),
     qdd at zdd = 0 (n), partial rates B^T (k*n)]; q continues from the q in out.
     Returns -1, or the op index of a dead centre."""
-    nf, ns, nt, nsf, nl, k, n, npx, mt = DI[0], DI[1], DI[2], DI[3], DI[4], DI[5], DI[6], DI[7], DI[8]
-    o = 9
+    nf, ns, nt, nsf, nl, k, n, npx, mt, nbu = DI[0], DI[1], DI[2], DI[3], DI[4], DI[5], DI[6], DI[7], DI[8], DI[9]
+    o = 10
     fb = DI[o:o + nf]
     o += nf
     spi = DI[o:o + 2 * ns].reshape((ns, 2))
@@ -384,6 +420,8 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     stn = DI[o:o + nsf]
     o += nsf
     ldi = DI[o:o + 3 * nl].reshape((nl, 3))
+    o += 3 * nl
+    bui = DI[o:o + 2 * nbu].reshape((nbu, 2))
     unit = DF[0]
     g = (DF[1], DF[2], DF[3])
     o = 4
@@ -408,6 +446,8 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     ldf = DF[o:o + 12 * nl].reshape((nl, 12))
     o += 12 * nl
     dscale = DF[o:o + k]
+    o += k
+    buf = DF[o:o + 75 * nbu].reshape((nbu, 75))
 
     S = k + 1                       # sample 0: the actual rates; sample 1 + j: unit rate of z_j
     c = np.empty((S, k))
@@ -551,6 +591,57 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
                 P += dot(T, vec(W[f], 1 + j))
             Fr[j] += P
             Pa += P * zd[j]
+    # bushings: f = K x + C dx/dt on x = (u, theta) of B relative to A, in A's axes
+    x6 = np.empty(6)
+    xd = np.empty((S, 6))
+    for e_ in range(nbu):
+        ia, ib = bui[e_, 0], bui[e_, 1]
+        P = (buf[e_, 0], buf[e_, 1], buf[e_, 2])
+        Ra = np.eye(3)
+        Rb = np.eye(3)
+        ta = (0.0, 0.0, 0.0)
+        tb = (0.0, 0.0, 0.0)
+        if ia >= 0:
+            for x in range(3):
+                for y in range(3):
+                    Ra[x, y] = BS[0, ia, 3 * x + y]
+            ta = (BS[0, ia, 9], BS[0, ia, 10], BS[0, ia, 11])
+        if ib >= 0:
+            for x in range(3):
+                for y in range(3):
+                    Rb[x, y] = BS[0, ib, 3 * x + y]
+            tb = (BS[0, ib, 9], BS[0, ib, 10], BS[0, ib, 11])
+        pa_, pb_ = mat(Ra, P), mat(Rb, P)
+        xa = (pa_[0] + ta[0], pa_[1] + ta[1], pa_[2] + ta[2])
+        xb = (pb_[0] + tb[0], pb_[1] + tb[1], pb_[2] + tb[2])
+        RaT = Ra.T.copy()
+        u = mat(RaT, (xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]))
+        th, Jinv = rotvec_jinv(RaT @ Rb)
+        for i in range(3):
+            x6[i] = u[i]
+            x6[3 + i] = th[i]
+        for s in range(S):
+            wa = va = wb = vb = (0.0, 0.0, 0.0)
+            if ia >= 0:
+                wa = (BS[s, ia, 12], BS[s, ia, 13], BS[s, ia, 14])
+                va = (BS[s, ia, 15], BS[s, ia, 16], BS[s, ia, 17])
+            if ib >= 0:
+                wb = (BS[s, ib, 12], BS[s, ib, 13], BS[s, ib, 14])
+                vb = (BS[s, ib, 15], BS[s, ib, 16], BS[s, ib, 17])
+            cb, ca = cross(wb, xb), cross(wa, xb)
+            ud = mat(RaT, (vb[0] + cb[0] - va[0] - ca[0], vb[1] + cb[1] - va[1] - ca[1], vb[2] + cb[2] - va[2] - ca[2]))
+            tw = mat(Jinv, mat(RaT, (wb[0] - wa[0], wb[1] - wa[1], wb[2] - wa[2])))
+            for i in range(3):
+                xd[s, i] = ud[i]
+                xd[s, 3 + i] = tw[i]
+        for i in range(6):
+            f = 0.0
+            for l in range(6):
+                f += buf[e_, 3 + 6 * i + l] * x6[l] + buf[e_, 39 + 6 * i + l] * xd[0, l]
+                PE += 0.5 * x6[i] * buf[e_, 3 + 6 * i + l] * x6[l]
+                Pd += xd[0, i] * buf[e_, 39 + 6 * i + l] * xd[0, l]
+            for j in range(k):
+                Fr[j] -= f * xd[1 + j, i]
     # driver force laws act on their own independent coordinate
     for j in range(k):
         Fr[j] += fext[j]

@@ -14,8 +14,8 @@ angular velocity w, angular acceleration al_0 and inertia I = R I_0 R^T:
 which are the equations ``B^T M B zdd = B^T (Q - h - M b)`` of
 :class:`aerolink.dynamics.Dynamics`, evaluated in one compiled call of a few
 microseconds instead of a few milliseconds.  The applied forces are the same
-set: gravity, springs, torsion springs (with free play), hinge moments,
-loads (with their per-input parts) and driver force laws.  Everything is in
+set: gravity, springs, torsion springs (with free play), bushings, hinge
+moments, loads (with their per-input parts) and driver force laws.  Everything is in
 kernel units (rad, model length) and the model's force unit, as in
 :mod:`aerolink.dynamics`.
 """
@@ -38,8 +38,7 @@ def _compiled():
 class Compiled:
     """The reduced equations of a :class:`aerolink.dynamics.Dynamics` in one compiled
     call; built by :meth:`build`, which returns None where the closed-form kernel
-    does not solve the linkage, or the model has bushings (the Dynamics then uses
-    its general route).
+    does not solve the linkage (the Dynamics then uses its general route).
 
     After ``status = self(z, zd, fext)`` (status -1, or the op index of a dead
     centre) or :meth:`derivative`: ``Mr`` (k, k), ``Fr`` (k,), ``kinetic``, ``potential``,
@@ -49,7 +48,7 @@ class Compiled:
 
     @classmethod
     def build(cls, dyn) -> "Compiled | None":
-        if dyn.kin.program is None or any(el.type == "bushing" for el in dyn.model.elements.values()):
+        if dyn.kin.program is None:
             return None
         return cls(dyn)
 
@@ -127,11 +126,16 @@ class Compiled:
                     drivers.index(per.driver) if per is not None else -1]
             ldf += v(ld.force) + v(ld.torque) + (v(per.force) + v(per.torque) if per is not None else [0.0] * 6)
         nl = len(ldi) // 3
-        self.DI = np.asarray([len(framed), len(springs), len(torsions), len(signs), nl, k, n, npt, mt]
-                             + fb + spi + tsi + sfi + [len(x) for x, _ in tables] + ldi,
+        bui, buf = [], []
+        for el in model.elements.values():
+            if el.type == "bushing":
+                bui += [body.get(x, -1) for x in el.bodies]
+                buf += list(el.at) + list(np.ravel(el.stiffness)) + list(np.ravel(el.damping))
+        self.DI = np.asarray([len(framed), len(springs), len(torsions), len(signs), nl, k, n, npt, mt, len(bui) // 2]
+                             + fb + spi + tsi + sfi + [len(x) for x, _ in tables] + ldi + bui,
                              dtype=np.int64)
         self.DF = np.concatenate([[dyn.unit], dyn.gravity, masses, np.ravel(I0), np.ravel(com0), spf, tsf, sff,
-                                  su0, stx.ravel(), sty.ravel(), ldf, cm.driver_scale]).astype(float)
+                                  su0, stx.ravel(), sty.ravel(), ldf, cm.driver_scale, buf]).astype(float)
         self.k, self.n = k, n
         self.out = np.zeros(k * k + k + 4 + 2 * n + k * n + 2)
         o = k * k + k
