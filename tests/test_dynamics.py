@@ -235,3 +235,28 @@ def test_result_table_and_plot(tmp_path):
     assert len(df) == 11 and {"time", "q:bar", "effort:swing", "energy.applied"} <= set(df.columns)
     fig = r.plot(tmp_path / "d.png")
     assert (tmp_path / "d.png").stat().st_size > 1000 and len(fig.axes) == 2
+
+
+def test_aileron_frequency_against_control_system_stiffness(tmp_path, capsys):
+    """The seed with rod CD replaced by a spring of k = 50 N/mm (the control-system stiffness)
+    and the stick locked: the right aileron alone swings, on k (e . u x r_D)^2 plus the hinge
+    moment's q S c |ch_delta| per rad, with its inertia about the hinge Iyy + m d^2."""
+    d = al.load(EXAMPLES / "aileron.yaml").to_dict()
+    del d["constraints"]["CD"]
+    d["elements"] = {"CD": {"type": "spring", "between": ["C", "D"], "stiffness": 50.0}}
+    m = al.model_from_dict(d)
+    C, D = np.array(m.points["C"].at), np.array(m.points["D"].at)
+    lever = (D - C) / np.linalg.norm(D - C) @ np.cross([0.0, 1.0, 0.0], D - np.array([600.0, 2580.0, 0.0]))
+    K = 50.0 * lever ** 2 + 0.001313 * 375000 * 250 * 0.944          # N mm / rad
+    I = 20833 + 4.0 * 60.0 ** 2                                       # kg mm^2 about the hinge
+    exact = np.sqrt((K / 1e3) / (I / 1e6)) / (2 * np.pi)
+    freq, shapes = Dynamics(m).modes(lock=["roll_input"])
+    assert np.isclose(freq[0], exact, rtol=1e-6) and shapes[0, 0] == 0.0
+    import json
+
+    p = tmp_path / "m.yaml"
+    p.write_text(al.dumps(m))
+    assert main(["modes", str(p), "--lock", "roll_input", "--json"]) == 0
+    assert np.isclose(json.loads(capsys.readouterr().out)["frequencies"][0], exact, rtol=1e-6)
+    assert main(["modes", str(p), "--lock", "nobody"]) == 2
+    assert main(["modes", str(EXAMPLES / "aileron.yaml"), "--lock", "roll_input"]) == 2      # nothing left free

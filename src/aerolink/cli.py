@@ -76,9 +76,11 @@ def _parser() -> argparse.ArgumentParser:
     dy.add_argument("--stiff", action="store_true", help="same as --method Radau")
     dy.add_argument("-o", "--output", metavar="OUT", help="write the columns to this .csv or .parquet file")
 
-    mo = sub.add_parser("modes", help="natural frequencies about a position, drivers free")
+    mo = sub.add_parser("modes", help="natural frequencies about a position, drivers free (or --lock)")
     mo.add_argument("model")
     mo.add_argument("--at", type=float, nargs="*", metavar="INPUT", help="value of each driver (default 0)")
+    mo.add_argument("--lock", metavar="DRIVER[,DRIVER]", help="hold these drivers fixed (e.g. the stick, for the "
+                                                               "surfaces against the control-system stiffness)")
     mo.add_argument("--json", action="store_true")
 
     sd = sub.add_parser("study", help="tolerance Monte Carlo over the travel (batched closed form)")
@@ -356,7 +358,8 @@ def _run_dynamics(args, model) -> int:
         dyn = Dynamics(model)
         if args.at is not None and len(args.at) != dyn.k:
             raise ModelError("--at", f"needs {dyn.k} value(s), one per driver ({', '.join(dyn.cm.driver_names)})")
-        freq, shapes = dyn.modes(args.at)
+        lock = [x.strip() for x in args.lock.split(",") if x.strip()] if args.lock else []
+        freq, shapes = dyn.modes(args.at, lock=lock)
         if args.json:
             print(json.dumps({"frequencies": freq.tolist(), "coordinates": list(dyn.cm.driver_names),
                               "shapes": shapes.T.tolist()}, indent=2))

@@ -556,14 +556,24 @@ class Dynamics:
                                 cm.point_names, X, V, A, res, self.model.units.model_dump())
         return DynamicsResult(kres, kinetic, potential, Y[-2], Y[-1], lambda: _loads(self, kres, Z / cm.driver_scale))
 
-    def modes(self, at=None, h: float = 1e-6):
-        """Natural frequencies (Hz, ascending) and mode shapes (k, k) about z = at (model units).
+    def modes(self, at=None, h: float = 1e-6, lock=()):
+        """Natural frequencies (Hz, ascending) and mode shapes (k, m) about z = at (model units).
 
+        lock : drivers (independent coordinates) held fixed, e.g. the stick, for the
+            surface's own frequency against the control-system stiffness; the others
+            are free.  A locked coordinate is zero in every shape.
         A negative frequency marks a mode of negative stiffness (a position that is not
         a stable equilibrium): -sqrt(|w^2|) / 2 pi."""
         from scipy.linalg import eigh
 
         cm = self.cm
+        names = list(cm.driver_names)
+        for d in lock:
+            if d not in names:
+                raise ModelError("--lock", f"unknown driver '{d}' (the independent coordinates are: {', '.join(names)})")
+        free = [i for i, d in enumerate(names) if d not in lock]
+        if not free:
+            raise ModelError("--lock", "every independent coordinate is locked: nothing is left to vibrate")
         z0 = np.zeros(self.k) if at is None else np.asarray(at, dtype=float) * cm.driver_scale
         zd = np.zeros(self.k)
         Mr, _, q0, *_ = self.equations(0.0, z0, zd, np.zeros(cm.n))
@@ -575,7 +585,9 @@ class Dynamics:
             Fm = self.equations(0.0, z0 - e, zd, q0)[1]
             K[:, i] = -(Fp - Fm) / (2 * h)
         K = 0.5 * (K + K.T)
-        w2, shapes = eigh(K, Mr)
+        w2, sub = eigh(K[np.ix_(free, free)], Mr[np.ix_(free, free)])
+        shapes = np.zeros((self.k, len(free)))
+        shapes[free] = sub
         freq = np.sign(w2) * np.sqrt(np.abs(w2)) / (2 * np.pi)
         return freq, shapes
 

@@ -429,7 +429,7 @@ def run_study(model, study: StudyFile, client=None) -> StudyResult:
     out, failed = _evaluate(model, tr.driver, grid, draws, responses, client)
     extra = {}
     if study.design == "sobol":        # A's rows are the sample; B and the mixed rows feed the indices
-        extra = {name: v for name, v in out.items()}
+        extra = dict(out)
         out = {name: v[:S] for name, v in out.items()}
         table = {k: v[:S] for k, v in table.items()}
         all_failed, failed = failed, failed[:S]
