@@ -24,6 +24,8 @@ Build a model with :func:`model_from_dict`, :class:`ModelBuilder`, or
 """
 from __future__ import annotations
 
+import math
+
 from typing import Annotated, Any, Literal, Union
 
 import numpy as np
@@ -425,7 +427,8 @@ class Model(Strict):
         if not pts:
             return 1.0
         a = np.asarray(pts)
-        return max(float(np.linalg.norm(a.max(axis=0) - a.min(axis=0))), 1e-12)
+        with np.errstate(over="ignore", invalid="ignore"):          # inf for absurd coordinates
+            return max(float(np.linalg.norm(a.max(axis=0) - a.min(axis=0))), 1e-12)
 
     def angle_scale(self) -> float:
         """Radians per model angle unit."""
@@ -458,6 +461,8 @@ def _plain(v):
 
 def _check_references(m: Model) -> None:
     size = m.size()
+    if not math.isfinite(size):
+        raise ModelError("points", "the coordinates are too large: the size of the model overflows floating point")
     if not m.bodies:
         raise ModelError("bodies", "the model needs at least one moving body")
     if m.ground in m.bodies:
