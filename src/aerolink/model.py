@@ -133,15 +133,20 @@ class Point(Strict):
     at: Vec3
 
 
+def _two(v, what: str) -> tuple:
+    """A list or tuple of two entries, as a tuple (before the names are checked)."""
+    if not isinstance(v, (list, tuple)) or len(v) != 2:
+        raise ValueError(f"must be {what}, got {v!r}")
+    return tuple(v)
+
+
 class _Between(Strict):
     between: tuple[Name, Name]
 
     @field_validator("between", mode="before")
     @classmethod
     def _pair(cls, v):
-        if not isinstance(v, (list, tuple)) or len(v) != 2:
-            raise ValueError(f"must be a pair of point names [P, Q], got {v!r}")
-        return tuple(v)
+        return _two(v, "a pair of point names [P, Q]")
 
 
 class Rod(_Between):
@@ -281,9 +286,7 @@ class Bushing(Strict):
     @field_validator("bodies", mode="before")
     @classmethod
     def _pair(cls, v):
-        if not isinstance(v, (list, tuple)) or len(v) != 2:
-            raise ValueError(f"must be two bodies [A, B], got {v!r}")
-        return tuple(v)
+        return _two(v, "two bodies [A, B]")
 
     @model_validator(mode="after")
     def _symmetric(self):
