@@ -250,8 +250,13 @@ def test_aileron_frequency_against_control_system_stiffness(tmp_path, capsys):
     K = 50.0 * lever ** 2 + 0.001313 * 375000 * 250 * 0.944          # N mm / rad
     I = 20833 + 4.0 * 60.0 ** 2                                       # kg mm^2 about the hinge
     exact = np.sqrt((K / 1e3) / (I / 1e6)) / (2 * np.pi)
-    freq, shapes = Dynamics(m).modes(lock=["roll_input"])
+    res = Dynamics(m).modes(lock=["roll_input"])
+    freq, shapes = res
     assert np.isclose(freq[0], exact, rtol=1e-6) and shapes[0, 0] == 0.0
+    df = res.to_pandas()
+    assert list(df.columns) == ["frequency", "shape:roll_input", "shape:free_aileron_r"] and len(df) == 1
+    assert (tmp_path / "modes.png").exists() is False and res.plot(tmp_path / "modes.png") is not None
+    assert (tmp_path / "modes.png").stat().st_size > 1000
     import json
 
     p = tmp_path / "m.yaml"

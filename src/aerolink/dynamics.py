@@ -110,6 +110,33 @@ class DynamicsResult(ColumnTable):
         return plot_dynamics(self, path)
 
 
+@dataclass(frozen=True, eq=False)
+class ModesResult(ColumnTable):
+    """Natural frequencies (Hz, ascending; negative for a mode of negative stiffness)
+    and mode shapes (k, m: one column per mode, in the independent coordinates, kernel
+    units, mass-normalised).  Unpacks as ``frequencies, shapes``."""
+
+    frequencies: np.ndarray
+    shapes: np.ndarray
+    coordinates: tuple
+
+    def __iter__(self):
+        return iter((self.frequencies, self.shapes))
+
+    def __len__(self) -> int:
+        return len(self.frequencies)
+
+    def columns(self) -> dict:
+        """One row per mode: ``frequency`` (Hz) and the shape's ``shape:<coordinate>``."""
+        return {"frequency": self.frequencies} | {f"shape:{c}": self.shapes[i] for i, c in enumerate(self.coordinates)}
+
+    def plot(self, path=None):
+        """The mode shapes as bars, one panel per mode (matplotlib)."""
+        from .plotting import plot_modes
+
+        return plot_modes(self, path)
+
+
 class Dynamics:
     """A model compiled for dynamics (see the module docstring)."""
 
@@ -556,7 +583,7 @@ class Dynamics:
                                 cm.point_names, X, V, A, res, self.model.units.model_dump())
         return DynamicsResult(kres, kinetic, potential, Y[-2], Y[-1], lambda: _loads(self, kres, Z / cm.driver_scale))
 
-    def modes(self, at=None, h: float = 1e-6, lock=()):
+    def modes(self, at=None, h: float = 1e-6, lock=()) -> ModesResult:
         """Natural frequencies (Hz, ascending) and mode shapes (k, m) about z = at (model units).
 
         lock : drivers (independent coordinates) held fixed, e.g. the stick, for the
@@ -589,7 +616,7 @@ class Dynamics:
         shapes = np.zeros((self.k, len(free)))
         shapes[free] = sub
         freq = np.sign(w2) * np.sqrt(np.abs(w2)) / (2 * np.pi)
-        return freq, shapes
+        return ModesResult(freq, shapes, tuple(names))
 
 
 def free_coordinates(model):

@@ -117,3 +117,17 @@ def plot_dynamics(result, path=None):
         ax.legend(fontsize="small", ncol=2)
         ax.grid(True, alpha=0.3)
     return _finish(fig, path)
+
+
+def plot_modes(result, path=None):
+    """Mode shapes as bars over the independent coordinates, one panel per mode."""
+    plt = _pyplot(path)
+
+    m = len(result.frequencies)
+    fig, axes = plt.subplots(m, 1, sharex=True, figsize=(8, 2.2 * m + 1), layout="constrained", squeeze=False)
+    for i, ax in enumerate(axes[:, 0]):
+        ax.bar(range(len(result.coordinates)), result.shapes[:, i])
+        ax.set_ylabel(f"{result.frequencies[i]:.4g} Hz")
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xticks(range(len(result.coordinates)), result.coordinates, rotation=30)
+    return _finish(fig, path)
