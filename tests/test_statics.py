@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from refgeom import rodrigues, unit
+from refgeom import rodrigues, rssr_terms, unit
 
 import aerolink
 from aerolink.cli import main
@@ -374,13 +374,8 @@ def crank_rocker(H0=-20000.0, units=None):
 
 def rssr(O, u, p, Q, L):
     """REFERENCES.md, RSSR loop: a cos t + b sin t = d; the root nearest 0."""
-    O, u, p, Q = (np.asarray(x, float) for x in (O, u, p, Q))
-    u = unit(u)
-    r = p - O
-    r_perp = r - u * (u @ r)
-    w = np.cross(u, r)
-    c = O + u * (u @ r) - Q
-    a, b, d = 2 * c @ r_perp, 2 * c @ w, L * L - c @ c - r_perp @ r_perp
+    a, b, base = rssr_terms(O, u, p, Q)
+    d = L * L - base
     roots = [math.atan2(b, a) + sg * math.acos(d / math.hypot(a, b)) for sg in (1, -1)]
     return min((math.remainder(t, 2 * math.pi) for t in roots), key=abs)
 

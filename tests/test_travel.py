@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from refgeom import rodrigues, unit
+from refgeom import rodrigues, rssr_terms, unit
 
 import aerolink
 from aerolink.cli import main
@@ -253,13 +253,8 @@ def test_cli_bad_threshold_exits_2(capsys, threshold):
 
 def _rssr_roots(O, u, p, Q, L):
     """REFERENCES.md, RSSR loop: t = atan2(b, a) +/- acos(d / sqrt(a^2 + b^2)) and the ratio."""
-    O, u, p, Q = (np.asarray(x, float) for x in (O, u, p, Q))
-    u = unit(u)
-    r = p - O
-    r_perp = r - u * (u @ r)
-    w = np.cross(u, r)
-    c = O + u * (u @ r) - Q
-    a, b, d = 2 * c @ r_perp, 2 * c @ w, L * L - c @ c - r_perp @ r_perp
+    a, b, base = rssr_terms(O, u, p, Q)
+    d = L * L - base
     ratio = abs(d) / math.hypot(a, b)
     if ratio > 1:
         return None, ratio
