@@ -36,7 +36,7 @@ constraints:                             # loop closures
   A1B1: {type: rod, between: [A1, B1]}
   C1D1: {type: rod, between: [C1, D1]}
 drivers:
-  roll_input: {coordinate: stick, motion: {type: sine, amplitude: 15, frequency: 0.5}}
+  roll_input: {coordinate: stick, motion: {type: sine, amplitude: 14.5, frequency: 0.5}}   # the ailerons stay inside their stops
 # Aileron hinge moments, thin-aerofoil coefficients for a 25% chord aileron
 # (REFERENCES.md: E = 0.25, b1 = -0.565, b2 = -0.944 per rad) at q = 1313 Pa
 # (90 kt, sea level) = 0.001313 N/mm^2; aileron 1500 mm x 250 mm chord.

@@ -96,9 +96,9 @@ def test_simulate_writes_the_csv(tmp_path, capsys):
     assert data.shape[0] == 11                               # t = 0, 0.1, ..., 1
     np.testing.assert_allclose(data[:, 0], np.linspace(0, 1, 11), atol=1e-12)
     col = {h: data[:, i] for i, h in enumerate(header)}
-    # the stick follows its driver: 15 sin(pi t) deg
-    np.testing.assert_allclose(col["q:stick"], 15 * np.sin(np.pi * col["time"]), atol=1e-7)
-    np.testing.assert_allclose(col["qd:stick"], 15 * np.pi * np.cos(np.pi * col["time"]), atol=1e-6)
+    # the stick follows its driver: 14.5 sin(pi t) deg
+    np.testing.assert_allclose(col["q:stick"], 14.5 * np.sin(np.pi * col["time"]), atol=1e-7)
+    np.testing.assert_allclose(col["qd:stick"], 14.5 * np.pi * np.cos(np.pi * col["time"]), atol=1e-6)
     # A = (-80, 0, -120) turns with the stick about the x axis (right-handed): x stays -80,
     # (y, z) = (120 sin q, -120 cos q)
     q = np.radians(col["q:stick"])
@@ -320,7 +320,7 @@ def test_sweep_through_the_toggle_exits_3(tmp_path, capsys):
 
 def test_simulate_through_the_toggle_exits_3(tmp_path, capsys):
     model = tmp_path / "big.yaml"
-    model.write_text(SEED.read_text().replace("amplitude: 15", "amplitude: 45"))
+    model.write_text(SEED.read_text().replace("amplitude: 14.5", "amplitude: 45"))
     out = tmp_path / "run.csv"
     assert main(["simulate", str(model), "--t-end", "0.5", "--dt", "0.05", "-o", str(out)]) == 3
     line = one_error_line(capsys.readouterr().err)

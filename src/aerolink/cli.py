@@ -1,10 +1,16 @@
-"""Command line: ``aerolink check | simulate | sweep | loads | travel | equations | report``.
+"""Command line: ``aerolink check | simulate | sweep | loads | travel | equations | report | ...``.
 
 A thin layer over the library.
 
-Exit codes: 0 success, 2 bad input (the model file or the arguments), 3 a
-linkage that cannot be solved (assembly, convergence, toggle).  Errors are one
-line on stderr; output files are written whole or not at all.
+Exit codes: 0 success, 2 bad input (the model file, the arguments, an output
+that cannot be written), 3 a linkage that cannot be solved (assembly,
+convergence, toggle), 128 + the signal's number when interrupted (130 for
+Ctrl-C, 143 for SIGTERM, 129 for SIGHUP).  Errors are one line on stderr.
+
+Output files are checked and staged before the work, written to temporaries,
+and renamed into place together only after the command succeeded and its text
+reached standard output; no output may be one of the command's inputs.  Text
+that comes from a file is printed with its control characters escaped.
 """
 from __future__ import annotations
 
@@ -13,22 +19,48 @@ import contextlib
 import json
 import math
 import os
+import signal
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
-from .errors import ModelError, SolveError
-from .tables import FORMATS
+from .errors import ModelError, SolveError, printable
+from .tables import FORMATS, Outputs
 
 TABLES = set(FORMATS)
 """Extensions of the table files the commands write."""
 from .yamlio import load
 
+LIMITS = {"simulate": 10**8, "sweep": 10**8, "loads": 10**6, "inverse": 10**6, "dynamics": 10**6, "report": 10**4}
+"""Most samples one command takes.  simulate and sweep stream their output
+(memory for 2^16 samples at a time, plus 8 bytes per sample for the times);
+the others hold every sample's columns in memory; the report embeds every
+sample's frame in the page."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (exit 2), like the rest of the tool."""
+
+    def error(self, message):
+        sys.stderr.write(f"{self.prog}: error: {printable(message)} (see {self.prog} --help)\n")
+        self.exit(2)
+
+
+def _finite(text: str) -> float:
+    """A float option that must be a finite real number."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return x
+
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="aerolink", description="Kinematics of aircraft control linkages (MBS min).")
+    p = _Parser(prog="aerolink", description="Kinematics of aircraft control linkages (MBS min).")
     p.add_argument("--version", action="version", version=f"aerolink {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -59,8 +91,8 @@ def _parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("report", help="a self-contained HTML report: structure, plots, 3-D animation, equations")
     rp.add_argument("model")
     rp.add_argument("-o", "--output", required=True, metavar="OUT.html")
-    rp.add_argument("--t-end", type=float, default=2.0, metavar="T", help="simulated time, s (default 2)")
-    rp.add_argument("--dt", type=float, default=0.02, metavar="DT", help="time step, s (default 0.02)")
+    rp.add_argument("--t-end", type=_finite, default=2.0, metavar="T", help="simulated time, s (default 2)")
+    rp.add_argument("--dt", type=_finite, default=0.02, metavar="DT", help="time step, s (default 0.02)")
     rp.add_argument("--study", metavar="STUDY.yaml", help="run this study file and add its histograms and tornado "
                                                           "charts")
 
@@ -69,7 +101,7 @@ def _parser() -> argparse.ArgumentParser:
     iv.add_argument("-o", "--output", metavar="OUT", help="write the columns to this .csv or .parquet file")
 
     dy = _timed(sub.add_parser("dynamics", help="forward dynamics with the drivers released (or their force laws)"))
-    dy.add_argument("--rtol", type=float, default=1e-8, metavar="R",
+    dy.add_argument("--rtol", type=_finite, default=1e-8, metavar="R",
                     help="integrator relative tolerance (default 1e-8: positions to about 1e-7 relative)")
     dy.add_argument("--method", choices=["DOP853", "RK45", "Radau", "BDF", "LSODA"], default="DOP853",
                     help="scipy.integrate.solve_ivp method (default DOP853; Radau or BDF for stiff models)")
@@ -78,7 +110,7 @@ def _parser() -> argparse.ArgumentParser:
 
     mo = sub.add_parser("modes", help="natural frequencies about a position, drivers free (or --lock)")
     mo.add_argument("model")
-    mo.add_argument("--at", type=float, nargs="*", metavar="INPUT", help="value of each driver (default 0)")
+    mo.add_argument("--at", type=_finite, nargs="*", metavar="INPUT", help="value of each driver (default 0)")
     mo.add_argument("--lock", metavar="DRIVER[,DRIVER]", help="hold these drivers fixed (e.g. the stick, for the "
                                                                "surfaces against the control-system stiffness)")
     mo.add_argument("--json", action="store_true")
@@ -109,7 +141,7 @@ def _parser() -> argparse.ArgumentParser:
     tr = sub.add_parser("travel", help="travel summary: deflections, gearing, differential, transmission angles")
     tr.add_argument("model")
     tr.add_argument("--driver", metavar="NAME", help="the driver (default: the model's only one)")
-    tr.add_argument("--threshold", type=float, default=30.0, metavar="DEG",
+    tr.add_argument("--threshold", type=_finite, default=30.0, metavar="DEG",
                     help="warn below this transmission angle (default 30 deg)")
     tr.add_argument("--json", action="store_true", help="print JSON instead of text")
     return p
@@ -117,16 +149,16 @@ def _parser() -> argparse.ArgumentParser:
 
 def _timed(p):
     p.add_argument("model", help="model file (YAML)")
-    p.add_argument("--t-end", type=float, required=True, metavar="T", help="end time, s")
-    p.add_argument("--dt", type=float, required=True, metavar="DT", help="time step, s")
+    p.add_argument("--t-end", type=_finite, required=True, metavar="T", help="end time, s")
+    p.add_argument("--dt", type=_finite, required=True, metavar="DT", help="time step, s")
     return p
 
 
 def _swept(p):
     p.add_argument("model", help="model file (YAML)")
     p.add_argument("--driver", required=True, metavar="NAME")
-    p.add_argument("--from", dest="start", type=float, required=True, metavar="A", help="first value, driver's unit")
-    p.add_argument("--to", dest="stop", type=float, required=True, metavar="B", help="last value, driver's unit")
+    p.add_argument("--from", dest="start", type=_finite, required=True, metavar="A", help="first value, driver's unit")
+    p.add_argument("--to", dest="stop", type=_finite, required=True, metavar="B", help="last value, driver's unit")
     p.add_argument("--steps", type=int, required=True, metavar="N", help="number of values, A to B inclusive")
     return p
 
@@ -139,21 +171,6 @@ def _outputs(p):
                    help="closed form where the linkage allows (auto, default), or Newton-Raphson")
 
 
-def _writable(path: str | None, option: str, formats: set[str] | None = None) -> None:
-    """Refuse an output path before any work is done, so nothing is half written."""
-    if path is None:
-        return
-    p = Path(path)
-    if not path:
-        raise ModelError(option, "needs a file name")
-    if p.is_dir():
-        raise ModelError(option, f"'{path}' is a directory")
-    if not p.resolve().parent.is_dir():
-        raise ModelError(option, f"directory of '{path}' does not exist")
-    if formats is not None and p.suffix.lower().lstrip(".") not in formats:
-        raise ModelError(option, f"cannot write '{p.suffix or path}' files; use one of {', '.join(sorted(formats))}")
-
-
 def _plot_formats() -> set[str]:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -161,15 +178,22 @@ def _plot_formats() -> set[str]:
     return set(FigureCanvasAgg(Figure()).get_supported_filetypes())
 
 
-def _times(t_end: float, dt: float) -> np.ndarray:
+def _count(n: float, option: str, command: str) -> int:
+    """`n` samples, refused beyond the command's limit before anything is allocated."""
+    limit = LIMITS[command]
+    if not n <= limit:              # also NaN and inf
+        raise ModelError(option, f"{n:.4g} samples is more than {command} takes (at most {limit:,}; "
+                                 "see 'Limits' in the README)")
+    return int(n)
+
+
+def _times(t_end: float, dt: float, command: str) -> np.ndarray:
     if not (math.isfinite(t_end) and t_end >= 0):
         raise ModelError("--t-end", f"must be a finite time >= 0 s, got {t_end:g}")
     if not (math.isfinite(dt) and dt > 0):
         raise ModelError("--dt", f"must be a positive time step, got {dt:g}")
-    n = int(math.floor(t_end / dt + 1e-9)) + 1
-    if n > 10_000_000:
-        raise ModelError("--dt", f"{n} samples is too many for one run")
-    return np.arange(n) * dt
+    _count(t_end / dt + 1.0, "--t-end/--dt", command)
+    return np.arange(math.floor(t_end / dt + 1e-9) + 1) * dt
 
 
 def _column_list(text: str | None, names: list[str]) -> list[str]:
@@ -236,21 +260,23 @@ def _progress(total: int, kin):
     return Progress(console=Console(stderr=True), transient=True)
 
 
-def _run_motion(args, model) -> int:
+def _run_motion(args, model, session) -> int:
     from .kinematics import CHUNK, Kinematics, KinematicsResult
     from .tables import TableWriter
 
-    kin = Kinematics(model, args.method)
+    output = session.file(args.output, "--output", TABLES)
+    plot = session.file(args.plot, "--plot", _plot_formats() if args.plot is not None else None)
     if args.command == "simulate":
-        values, driver = _times(args.t_end, args.dt), None
+        values, driver = _times(args.t_end, args.dt, "simulate"), None
     else:
         values, driver = _sweep_values(args, model), args.driver
+    kin = Kinematics(model, args.method)
     variable = "time" if driver is None else "input"
     columns = _column_list(args.columns, KinematicsResult.column_names(variable, kin.cm.coordinates,
                                                                        kin.cm.point_names))
     stride = max(1, len(values) // 20_000)               # plot at most about 20000 points
     summary, shown = _Summary(), []
-    writer = TableWriter(args.output) if args.output else contextlib.nullcontext(None)
+    writer = TableWriter(output) if output else contextlib.nullcontext(None)
     with writer as out, _progress(len(values), kin) as bar:
         task = bar.add_task("solving", total=len(values)) if bar is not None else None
         done = 0
@@ -259,18 +285,18 @@ def _run_motion(args, model) -> int:
                 cols = chunk.columns()
                 out.write({c: cols[c] for c in columns})
             summary.add(chunk)
-            if args.plot:
+            if plot:
                 shown.append(chunk.take(slice(0, None, stride)))
             done += len(chunk)
             if bar is not None:
                 bar.update(task, completed=done)
-        if args.plot:
-            KinematicsResult.concat(shown).plot(args.plot)
-    print(summary.text(kin))
+        if plot:
+            KinematicsResult.concat(shown).plot(plot)
+    session.say(summary.text(kin))
     return 0
 
 
-def _run(args) -> int:
+def _run(args, session) -> int:
     model = load(args.model)
     if args.command == "check":
         from . import closedform
@@ -286,7 +312,7 @@ def _run(args) -> int:
 
             free = free_coordinates(model)[1]
         if args.json:
-            print(json.dumps(st.to_dict() | {"solution": solution, "free_coordinates": list(free)}, indent=2))
+            session.say(json.dumps(st.to_dict() | {"solution": solution, "free_coordinates": list(free)}, indent=2))
         else:
             how = ("closed form, block by block: " + "; ".join(f"{b['equation']} -> {b['unknown']} ({b['kind']})"
                                                              for b in solution["blocks"])
@@ -294,63 +320,62 @@ def _run(args) -> int:
             if free:
                 how = (f"kinematics needs drivers for {st.dof_with_drivers} more freedom(s); forward dynamics "
                        f"takes {', '.join(free)} as independent coordinates")
-            print(f"{st}\nsolution          {how}")
+            session.say(f"{st}\nsolution          {how}")
         return 0
     if args.command == "report":
         from .report import write_report
 
-        _writable(args.output, "--output", {"html", "htm"})
+        output = session.file(args.output, "--output", {"html", "htm"})
+        _times(args.t_end, args.dt, "report")
         study = None
         if args.study:
             from .study import load_study, run_study
 
             study = run_study(model, load_study(args.study))
-        write_report(model, args.output, args.t_end, args.dt, study)
-        print(f"wrote {args.output}")
+        write_report(model, output, args.t_end, args.dt, study)
+        session.say(f"wrote {args.output}")
         return 0
     if args.command == "equations":
         from .equations import equations
 
         e = equations(model)
-        print(e.text() if args.text else e.latex())
+        session.say(e.text() if args.text else e.latex())
         return 0
     if args.command in ("inverse", "dynamics", "modes"):
-        return _run_dynamics(args, model)
+        return _run_dynamics(args, model, session)
     if args.command == "study":
-        return _run_study(args, model)
+        return _run_study(args, model, session)
     if args.command == "optimize":
         from .optimize import load_opt, optimize
         from .tables import write_text
         from .yamlio import dumps
 
-        _writable(args.output, "--output", {"yaml", "yml"})
+        output = session.file(args.output, "--output", {"yaml", "yml"})
         res = optimize(model, load_opt(args.opt))
-        text = dumps(res.model)
-
-        write_text(args.output, text)
-        print(json.dumps(res.to_dict(), indent=2) if args.json else
-              "\n".join([f"{'converged' if res.success else 'not converged'}: {res.message}"]
-                        + [f"{k} = {v:.6g}" for k, v in res.values.items()]
-                        + [f"{k}: {v:.6g}" for k, v in res.responses.items()]))
+        write_text(output, dumps(res.model))
+        session.say(json.dumps(res.to_dict(), indent=2) if args.json else
+                    "\n".join([f"{'converged' if res.success else 'not converged'}: {res.message}"]
+                              + [f"{k} = {v:.6g}" for k, v in res.values.items()]
+                              + [f"{k}: {v:.6g}" for k, v in res.responses.items()]))
+        if not res.success:
+            session.say(f"not written: {args.output} (the optimisation did not converge)")
         return 0 if res.success else 3
     if args.command == "rig":
-        return _run_rig(args, model)
+        return _run_rig(args, model, session)
     if args.command == "travel":
         from .travel import travel
 
-        if not (math.isfinite(args.threshold) and 0 <= args.threshold <= 90):
+        if not 0 <= args.threshold <= 90:
             raise ModelError("--threshold", f"must be an angle from 0 to 90 deg, got {args.threshold:g}")
         res = travel(model, args.driver, args.threshold)
-        print(json.dumps(res.to_dict(), indent=2) if args.json else res)
+        session.say(json.dumps(res.to_dict(), indent=2) if args.json else res)
         return 0
-    _writable(args.output, "--output", TABLES)
     if args.command == "loads":
-        return _run_loads(args, model)
-    _writable(args.plot, "--plot", _plot_formats() if args.plot is not None else None)
-    return _run_motion(args, model)
+        return _run_loads(args, model, session)
+    return _run_motion(args, model, session)
 
 
-def _run_dynamics(args, model) -> int:
+def _run_dynamics(args, model, session) -> int:
     from .dynamics import Dynamics, inverse
     from .tables import TableWriter
 
@@ -361,98 +386,111 @@ def _run_dynamics(args, model) -> int:
         lock = [x.strip() for x in args.lock.split(",") if x.strip()] if args.lock else []
         freq, shapes = dyn.modes(args.at, lock=lock)
         if args.json:
-            print(json.dumps({"frequencies": freq.tolist(), "coordinates": list(dyn.cm.driver_names),
-                              "shapes": shapes.T.tolist()}, indent=2))
+            session.say(json.dumps({"frequencies": freq.tolist(), "coordinates": list(dyn.cm.driver_names),
+                                    "shapes": shapes.T.tolist()}, indent=2))
         else:
-            print("natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in freq))
+            session.say("natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in freq))
             if np.any(freq < 0):
-                print("warning: negative values are modes of negative stiffness: the position is not a stable "
-                      "equilibrium")
+                session.say("warning: negative values are modes of negative stiffness: the position is not a "
+                            "stable equilibrium")
         return 0
-    _writable(args.output, "--output", TABLES)
-    times = _times(args.t_end, args.dt)
+    output = session.file(args.output, "--output", TABLES)
+    times = _times(args.t_end, args.dt, args.command)
     if args.command == "inverse":
         res = inverse(model, times)
         cols = res.kinematics.columns() | res.columns()
     else:
-        if not (math.isfinite(args.rtol) and 0 < args.rtol < 1):
+        if not 0 < args.rtol < 1:
             raise ModelError("--rtol", f"must be between 0 and 1, got {args.rtol:g}")
         res = Dynamics(model).run(times, args.rtol, "Radau" if args.stiff else args.method)
         cols = res.columns()
-    if args.output:
-        with TableWriter(args.output) as out:
+    if output:
+        with TableWriter(output) as out:
             out.write(cols)
     keys = [k for k in cols if k.startswith(("effort:", "force:", "energy.", "q:"))]
-    print(f"{len(times)} samples, t from 0 to {times[-1]:g} s")
+    session.say(f"{len(times)} samples, t from 0 to {times[-1]:g} s")
     for k in keys:
-        print(f"{k:<28} {cols[k].min():>14.6g} {cols[k].max():>14.6g}")
+        session.say(f"{k:<28} {cols[k].min():>14.6g} {cols[k].max():>14.6g}")
     return 0
 
 
-def _run_study(args, model) -> int:
+@contextlib.contextmanager
+def _dask(args):
+    """A Dask client for --workers or --scheduler.  Local workers ignore SIGINT, so
+    that Ctrl-C reaches this process alone, which then closes the cluster."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ModelError("--workers/--scheduler", "needs Dask: pip install -e '.[dask]'") from None
+    if args.workers is not None and args.workers < 1:
+        raise ModelError("--workers", f"must be at least 1, got {args.workers}")
+    cluster = None
+    try:
+        if args.workers:
+            handler = signal.signal(signal.SIGINT, signal.SIG_IGN)   # inherited by the worker processes
+            try:
+                cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+            finally:
+                signal.signal(signal.SIGINT, handler)
+        client = Client(cluster if cluster is not None else args.scheduler, timeout=20)
+    except (OSError, TimeoutError, ValueError) as e:
+        if cluster is not None:
+            cluster.close()
+        raise ModelError("--scheduler", f"cannot reach the Dask scheduler ({e})") from None
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _run_study(args, model, session) -> int:
     from .study import load_study, run_study
     from .tables import TableWriter, write_text
 
-    _writable(args.output, "--output", TABLES)
-    _writable(args.summary, "--summary", {"json"})
-    _writable(args.report, "--report", {"html", "htm"})
+    output = session.file(args.output, "--output", TABLES)
+    summary = session.file(args.summary, "--summary", {"json"})
+    report = session.file(args.report, "--report", {"html", "htm"})
     study = load_study(args.study)
     if args.workers is None and args.scheduler is None:
         res = run_study(model, study)
     else:
-        try:
-            from distributed import Client, LocalCluster
-        except ImportError:
-            raise ModelError("--workers/--scheduler", "needs Dask: pip install -e '.[dask]'") from None
-        if args.workers is not None and args.workers < 1:
-            raise ModelError("--workers", f"must be at least 1, got {args.workers}")
-        try:
-            cluster = (LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                                    dashboard_address=None) if args.workers else None)
-            client = Client(cluster if cluster is not None else args.scheduler, timeout=20)
-        except (OSError, TimeoutError, ValueError) as e:
-            raise ModelError("--scheduler", f"cannot reach the Dask scheduler ({e})") from None
-        try:
+        with _dask(args) as client:
             res = run_study(model, study, client)
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    with TableWriter(args.output) as out:
+    with TableWriter(output) as out:
         out.write(res.table)
-    if args.summary:
-        text = json.dumps(res.summary, indent=2)
-
-        write_text(args.summary, text)
-    if args.report:
+    if summary:
+        write_text(summary, json.dumps(res.summary, indent=2))
+    if report:
         from .study import report_html
 
-        page = report_html(res, f"Tolerance study of {model.name or 'the model'}")
-
-        write_text(args.report, page)
+        write_text(report, report_html(res, f"Tolerance study of {model.name or 'the model'}"))
     s = res.summary
-    print(f"{s['samples']} samples, {s['failed']} failed (cannot assemble or toggle on the travel; kept as NaN)")
-    print(f"{'response':<28} {'mean':>12} {'std':>12} {'p00135':>12} {'p99865':>12}")
+    session.say(f"{s['samples']} samples, {s['failed']} failed (cannot assemble or toggle on the travel; "
+                "kept as NaN)")
+    session.say(f"{'response':<28} {'mean':>12} {'std':>12} {'p00135':>12} {'p99865':>12}")
     for name, r in s["responses"].items():
         if r["mean"] is None:
-            print(f"{name:<28} every sample failed")
+            session.say(f"{name:<28} every sample failed")
             continue
-        print(f"{name:<28} {r['mean']:>12.6g} {r['std']:>12.4g} {r['p00135']:>12.6g} {r['p99865']:>12.6g}")
+        session.say(f"{name:<28} {r['mean']:>12.6g} {r['std']:>12.4g} {r['p00135']:>12.6g} {r['p99865']:>12.6g}")
         for key, label in (("src", "regression"), ("sobol_first", "Sobol first-order")):
             if r.get(key):
                 top = sorted(r[key].items(), key=lambda kv: -abs(kv[1]))[:3]
-                print(f"  {label}: " + ", ".join(f"{k} {v:.3g}" for k, v in top))
+                session.say(f"  {label}: " + ", ".join(f"{k} {v:.3g}" for k, v in top))
         if r.get("sobol_note"):
-            print(f"  Sobol: {r['sobol_note']}")
+            session.say(f"  Sobol: {r['sobol_note']}")
     return 0
 
 
-def _run_rig(args, model) -> int:
+def _run_rig(args, model, session) -> int:
     from .rig import rig
     from .tables import write_text
     from .yamlio import dumps
 
-    _writable(args.output, "--output", {"yaml", "yml"})
+    output = session.file(args.output, "--output", {"yaml", "yml"})
     hold = {}
     for item in args.hold.split(","):
         name, eq, value = item.partition("=")
@@ -463,33 +501,31 @@ def _run_rig(args, model) -> int:
         if not eq or not math.isfinite(hold[name.strip()]):
             raise ModelError("--hold", f"expected BODY=VALUE with a finite value, got {item!r}")
     res = rig(model, hold, [r.strip() for r in args.adjust.split(",") if r.strip()])
-    if args.output:
-        text = dumps(res.model)
-
-        write_text(args.output, text)
+    if output:
+        write_text(output, dumps(res.model))
     if args.json:
-        print(json.dumps(res.to_dict(), indent=2))
+        session.say(json.dumps(res.to_dict(), indent=2))
     else:
         for rod in res.lengths:
-            print(f"{rod}: length {res.lengths[rod]:.6f} {model.units.length} (change {res.changes[rod]:+.6f})")
+            session.say(f"{rod}: length {res.lengths[rod]:.6f} {model.units.length} (change {res.changes[rod]:+.6f})")
     return 0
 
 
 def _sweep_values(args, model) -> np.ndarray:
     if args.steps < 1:
         raise ModelError("--steps", f"must be at least 1, got {args.steps}")
-    if not (math.isfinite(args.start) and math.isfinite(args.stop)):
-        raise ModelError("--from/--to", "must be finite numbers")
+    _count(args.steps, "--steps", args.command)
     if args.driver not in model.drivers:
         raise ModelError("--driver", f"unknown driver '{args.driver}' (the model has "
                          f"{', '.join(model.drivers) or 'none'})")
     return np.linspace(args.start, args.stop, args.steps)
 
 
-def _run_loads(args, model) -> int:
+def _run_loads(args, model, session) -> int:
     from .statics import loads, pilot_case
     from .tables import TableWriter
 
+    output = session.file(args.output, "--output", TABLES)
     pilot = [args.grip, args.pilot_force, args.lock]
     if any(x is not None for x in pilot):
         if any(x is None for x in pilot):
@@ -498,12 +534,15 @@ def _run_loads(args, model) -> int:
             force = float(args.pilot_force)
         except ValueError:
             force = args.pilot_force
+        else:
+            if not math.isfinite(force):
+                raise ModelError("--pilot-force", f"must be a finite force or a preset, got {args.pilot_force!r}")
         res = pilot_case(model, args.driver, _sweep_values(args, model), args.grip, force, args.lock)
     else:
         res = loads(model, args.driver, _sweep_values(args, model))
     cols = res.columns()
-    if args.output:
-        with TableWriter(args.output) as out:
+    if output:
+        with TableWriter(output) as out:
             out.write(cols)
     u = model.units
     unit = model.driver_unit(args.driver)
@@ -513,8 +552,97 @@ def _run_loads(args, model) -> int:
     for name, v in cols.items():
         if name.startswith(("effort:", "force:", "hinge_moment:", "lock:")):
             lines.append(f"{name:<28} {v.min():>12.6g} {v.max():>12.6g}")
-    print("\n".join(lines))
+    session.say("\n".join(lines))
     return 0
+
+
+class _Session:
+    """What one command writes: its files, staged in `files` (an `Outputs`), and
+    the text for standard output, kept in `text` until the work is done."""
+
+    def __init__(self, inputs):
+        self.files = Outputs(inputs)
+        self.text: list[str] = []
+
+    def file(self, path, option: str, formats=None) -> str | None:
+        return self.files.add(path, option, formats)
+
+    def say(self, text) -> None:
+        self.text.append(str(text))
+
+    def emit(self) -> None:
+        """Write the text to standard output, control characters escaped; OSError if it cannot."""
+        if self.text:
+            sys.stdout.write(printable("\n".join(self.text), "\n\t") + "\n")
+        sys.stdout.flush()
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised where the program is, so that it cleans up as after Ctrl-C."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _signals():
+    """SIGTERM and SIGHUP end a command the way Ctrl-C does (when run in the main thread)."""
+    def stop(signum, frame):
+        raise Interrupted(signum)
+
+    try:
+        old = {s: signal.signal(s, stop) for s in (signal.SIGTERM, signal.SIGHUP)}
+    except ValueError:                 # not the main thread: leave the signals alone
+        old = {}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+
+
+@contextlib.contextmanager
+def _compile_notice():
+    """On a terminal, say once when numba starts compiling a kernel (a new install's
+    first run spends about 20 s there; later runs load numba's cache)."""
+    if not sys.stderr.isatty():
+        yield
+        return
+    from numba.core import event
+
+    class Notice(event.Listener):
+        said = False
+
+        def on_start(self, ev):
+            if not self.said:
+                self.said = True
+                sys.stderr.write("aerolink: compiling the numerical kernels (first run only, about 20 s)\n")
+                sys.stderr.flush()
+
+        def on_end(self, ev):
+            pass
+
+    notice = Notice()
+    event.register("numba:compile", notice)
+    try:
+        yield
+    finally:
+        event.unregister("numba:compile", notice)
+
+
+def _quiet_stdout() -> None:
+    """Point standard output at /dev/null, so that the interpreter's last flush
+    of a broken or full stdout adds no second message."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def _fail(message: str, code: int) -> int:
+    sys.stderr.write(f"aerolink: {printable(message)}\n")
+    return code
 
 
 def main(argv=None) -> int:
@@ -523,17 +651,34 @@ def main(argv=None) -> int:
         args = _parser().parse_args(argv)
     except SystemExit as e:  # --help, --version, or an argument error (argparse printed it)
         return int(e.code or 0)
-    try:
-        return _run(args)
-    except ModelError as e:
-        print(f"aerolink: error: {e}", file=sys.stderr)
-        return 2
-    except SolveError as e:
-        print(f"aerolink: cannot solve: {e}", file=sys.stderr)
-        return 3
-    except BrokenPipeError:          # output piped into e.g. `head`, which stopped reading
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
+    session = _Session([getattr(args, k, None) for k in ("model", "study", "opt")])
+    with session.files:
+        try:
+            with _signals(), _compile_notice():
+                code = _run(args, session)
+                try:
+                    session.emit()
+                except BrokenPipeError:    # piped into e.g. `head`, which stopped reading: not a failure
+                    _quiet_stdout()
+                except OSError as e:
+                    _quiet_stdout()
+                    return _fail(f"error: cannot write to standard output ({e.strerror or e}); nothing written", 2)
+                if code == 0:
+                    session.files.commit()
+                return code
+        except ModelError as e:
+            return _fail(f"error: {e}", 2)
+        except SolveError as e:
+            return _fail(f"cannot solve: {e}", 3)
+        except KeyboardInterrupt as e:
+            signum = getattr(e, "signum", signal.SIGINT)
+            name = "" if signum == signal.SIGINT else f" ({signal.Signals(signum).name})"
+            return _fail(f"interrupted{name}; nothing written", 128 + signum)
+        except MemoryError:
+            return _fail("error: out of memory; nothing written (try fewer samples)", 2)
+        except OSError as e:               # a full disk, a folder made read-only during the run
+            where = f"{e.filename}: " if e.filename else ""
+            return _fail(f"error: {where}{e.strerror or e}; nothing written", 2)
 
 
 if __name__ == "__main__":

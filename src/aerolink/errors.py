@@ -31,15 +31,17 @@ class ModelError(ValueError):
     def __str__(self) -> str:
         where = ": ".join(p for p in (self.source, self.location) if p)
         text = f"{where}: {self.message}" if where else self.message
-        return _one_line(text)
+        return printable(text)
 
     def with_source(self, source: str) -> "ModelError":
         return ModelError(self.location, self.message, source)
 
 
-def _one_line(text: str) -> str:
-    """Escape control characters so that a message stays on one line."""
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+def printable(text: str, keep: str = "") -> str:
+    """`text` with its control characters (and every other non-printable one but
+    those in `keep`) escaped as Python writes them (``\\x1b``, ``\\n``), so that
+    text from a file can neither break a one-line message nor drive the terminal."""
+    return "".join(c if c.isprintable() or c in keep else repr(c)[1:-1] for c in text)
 
 
 class SolveError(RuntimeError):
@@ -58,6 +60,9 @@ class SolveError(RuntimeError):
         self.constraint = constraint
         self.at = at
         super().__init__(message)
+
+    def __str__(self) -> str:
+        return printable(super().__str__())
 
 
 class ToggleError(SolveError):

@@ -1,22 +1,62 @@
-"""Tabular output files (CSV, Parquet), written whole or not at all.
+"""Output files, written whole or not at all: tables (CSV, Parquet), text, and
+the set of files one command writes.
 
 Every file is written to a temporary file beside its target and renamed into
 place only when complete, so a failed run never leaves a partial file.
 `TableWriter` streams a long run chunk by chunk, so memory holds one chunk.
+`Outputs` stages all of a command's files and renames them into place
+together, only once the command has succeeded.
+
+Temporaries are named ``.aerolink-<pid>-<random>.<target name>``: the target's
+extension is kept (so format detection works on them), and a run removes the
+temporaries that a killed run (a process no longer alive) left in the folders
+it writes to.
 """
 from __future__ import annotations
 
 import os
 import tempfile
+import time
 from pathlib import Path
+
+from .errors import ModelError
 
 FORMATS = ("csv", "parquet")
 
+_PREFIX = ".aerolink-"
+_STARTED = time.time()
+
 
 def _mktemp(path: Path) -> str:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f"{_PREFIX}{os.getpid()}-", suffix=f".{path.name}", dir=path.parent)
     os.close(fd)
     return tmp
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:            # someone else's live process
+        return True
+    return True
+
+
+def remove_stale(folder: Path) -> list[Path]:
+    """Remove aerolink temporaries in `folder` left by runs that were killed:
+    their process is gone and they are older than this run.  Returns what was removed."""
+    removed = []
+    for f in folder.glob(f"{_PREFIX}*-*"):
+        pid = f.name[len(_PREFIX):].split("-", 1)[0]
+        try:
+            if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)) \
+                    and f.stat().st_mtime < _STARTED:
+                f.unlink()
+                removed.append(f)
+        except OSError:                # gone already, or not ours to remove
+            continue
+    return removed
 
 
 def _commit(tmp: str, path: Path) -> None:
@@ -132,4 +172,89 @@ class TableWriter:
             _commit(self.tmp, self.path)
         else:
             _discard(self.tmp)
+        return False
+
+
+def _same(a: Path, b: Path) -> bool:
+    if a.resolve() == b.resolve():
+        return True
+    try:
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+class Outputs:
+    """The files one command writes: checked and staged before the work, renamed
+    into place together by `commit` after it, removed by `discard` (or when the
+    ``with`` block ends with an error).
+
+    Parameters
+    ----------
+    inputs : paths of the files the command reads; no output may be one of them.
+
+    Examples
+    --------
+    >>> with Outputs(["model.yaml"]) as out:          # doctest: +SKIP
+    ...     tmp = out.add("run.csv", "--output", {"csv", "parquet"})
+    ...     write_csv(df, tmp)
+    ...     out.commit()
+    """
+
+    def __init__(self, inputs=()):
+        self.inputs = [Path(p) for p in inputs if p is not None]
+        self.staged: dict[Path, str] = {}
+
+    def add(self, path, option: str, formats=None) -> str | None:
+        """Check `path` as the value of `option` and stage it; returns the temporary
+        file to write instead of `path` (None when `path` is None).
+
+        Raises ModelError for an empty name, a directory, a missing or read-only
+        folder, a format not in `formats`, a path that is one of the inputs or
+        already an output.
+        """
+        if path is None:
+            return None
+        if not str(path):
+            raise ModelError(option, "needs a file name")
+        p = Path(path)
+        if formats is not None and p.suffix.lower().lstrip(".") not in formats:
+            raise ModelError(option, f"cannot write '{p.suffix or path}' files; use one of {', '.join(sorted(formats))}")
+        if p.is_dir():
+            raise ModelError(option, f"'{path}' is a directory")
+        if not p.resolve().parent.is_dir():
+            raise ModelError(option, f"folder of '{path}' does not exist")
+        for other in self.inputs:
+            if _same(p, other):
+                raise ModelError(option, f"'{path}' is an input of this command; it is never overwritten")
+        for other in self.staged:
+            if _same(p, other):
+                raise ModelError(option, f"'{path}' is already another output of this command")
+        if p.exists() and not p.is_file():
+            raise ModelError(option, f"'{path}' is not a regular file")
+        remove_stale(p.resolve().parent)
+        try:
+            tmp = _mktemp(p.resolve())
+        except OSError as e:
+            raise ModelError(option, f"cannot write in the folder of '{path}' ({e.strerror or e})") from None
+        self.staged[p] = tmp
+        return tmp
+
+    def commit(self) -> None:
+        """Rename every staged file into place."""
+        for p, tmp in list(self.staged.items()):
+            _commit(tmp, p)
+            del self.staged[p]
+
+    def discard(self) -> None:
+        """Remove every staged file; the targets stay as they were."""
+        for tmp in self.staged.values():
+            _discard(tmp)
+        self.staged.clear()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, tb):
+        self.discard()
         return False
