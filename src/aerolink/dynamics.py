@@ -52,6 +52,15 @@ from .units import FORCE_UNITS, LENGTH_UNITS, MASS_UNITS
 RTOL = 1e-8
 """Default relative tolerance of forward dynamics (absolute: RTOL * ATOL in kernel units).
 On the seed benchmark it gives the stick angle to 3e-7 deg over 10 s (1e-6: 3e-5 deg)."""
+RTOL_MIN = 100 * np.finfo(float).eps
+"""The smallest relative tolerance accepted (2.2e-14): below it the integrator's steps
+fall under the spacing of doubles."""
+METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+"""scipy.integrate.solve_ivp methods forward dynamics accepts (or an OdeSolver subclass)."""
+MASS_RTOL = 1e-12
+"""A reduced mass matrix is singular where an eigenvalue is below MASS_RTOL times the
+largest (length coordinates scaled by the model's size, so that every entry is a
+mass x length^2): that combination of the independent coordinates moves no mass."""
 ATOL = 1e-3
 STICK = 1e-4
 """A rebound slower than this (rad/s, or model size per s) ends in rest on the stop."""
@@ -112,13 +121,29 @@ class DynamicsResult(ColumnTable):
 
 @dataclass(frozen=True, eq=False)
 class ModesResult(ColumnTable):
-    """Natural frequencies (Hz, ascending; negative for a mode of negative stiffness)
-    and mode shapes (k, m: one column per mode, in the independent coordinates, kernel
-    units, mass-normalised).  Unpacks as ``frequencies, shapes``."""
+    """Natural frequencies and mode shapes about a position.  Unpacks as
+    ``frequencies, shapes``.
+
+    frequencies : (m,) Hz, ascending; negative for a mode of negative stiffness.
+    shapes : (k, m), one column per mode in the independent coordinates, kernel
+        units (rad, model length), mass-normalised (``shapes.T @ Mr @ shapes = 1``).
+    normalised : (k, m), the same shapes in the coordinates' model units (deg or
+        rad, model length), each column scaled to a largest absolute value of 1;
+        in both arrays the sign is fixed so that the largest component of
+        ``normalised`` (the first of equal ones) is +1.
+    coordinates : (k,) the independent coordinates' names (driver names; a
+        coordinate left free by the drivers is ``free_<body>``).
+    units : (k,) their model units, e.g. ``("deg", "mm")``.
+    warnings : what the frequencies leave out, one line each (e.g. a torsion
+        spring inside its free play); empty when nothing is.
+    """
 
     frequencies: np.ndarray
     shapes: np.ndarray
     coordinates: tuple
+    normalised: np.ndarray
+    units: tuple
+    warnings: tuple = ()
 
     def __iter__(self):
         return iter((self.frequencies, self.shapes))
@@ -127,7 +152,8 @@ class ModesResult(ColumnTable):
         return len(self.frequencies)
 
     def columns(self) -> dict:
-        """One row per mode: ``frequency`` (Hz) and the shape's ``shape:<coordinate>``."""
+        """One row per mode: ``frequency`` (Hz) and the shape's ``shape:<coordinate>``
+        (mass-normalised, kernel units)."""
         return {"frequency": self.frequencies} | {f"shape:{c}": self.shapes[i] for i, c in enumerate(self.coordinates)}
 
     def plot(self, path=None):
@@ -327,8 +353,6 @@ class Dynamics:
         M, h = self.mass_matrix(q, qd)
         Qa, p_diss, p_app = self.applied(t, q, qd, z)
         Mr = B.T @ M @ B
-        if np.linalg.matrix_rank(Mr) < self.k:
-            raise ModelError("bodies", "the independent coordinates carry no mass: give the moving bodies a 'mass'")
         return Equations(Mr, B.T @ (Qa - h - M @ b), q, B, b, p_diss, p_app)
 
     def equations(self, t, z, zd, q_guess) -> Equations:
@@ -342,6 +366,45 @@ class Dynamics:
             raise self._dead_centre(status, z)
         _, _, p_diss, p_app = c.energies
         return Equations(c.Mr.copy(), c.Fr.copy(), c.q.copy(), c.B.copy(), c.b.copy(), p_diss, p_app)
+
+    def _label(self, i: int) -> str:
+        """Independent coordinate i as the user knows it: its driver, or the body it frees."""
+        d = self.cm.driver_names[i]
+        body = self.model.drivers[d].coordinate
+        return f"{body} (left free by the drivers)" if body in self.free else d
+
+    def check_mass(self, Mr, which=None) -> None:
+        """ModelError unless the reduced mass matrix Mr (k, k) is positive definite on the
+        independent coordinates `which` (indices; default all): a coordinate, or a
+        combination of them, that moves no mass has no acceleration defined by the
+        forces.  Singular: an eigenvalue below MASS_RTOL times the largest, with the
+        length coordinates scaled by the model's size (every entry a mass x length^2)."""
+        idx = list(range(self.k)) if which is None else list(which)
+        if not idx:
+            return
+        if not self.bodies:
+            raise ModelError("bodies", "the model has no mass: give the moving bodies a 'mass' (with 'com' and "
+                             "'inertia') for forward dynamics and modes")
+        size = self.model.size()
+        s = np.array([1.0 if self.model.driver_is_angle(self.cm.driver_names[i]) else size for i in idx])
+        A = Mr[np.ix_(idx, idx)] * np.outer(s, s)
+        lam, vec = np.linalg.eigh(0.5 * (A + A.T))
+        top = max(lam[-1], 0.0)
+        small = lam <= MASS_RTOL * top
+        if not small.any():
+            return
+        # a coordinate takes part where its unit vector reaches into the null space
+        part = np.linalg.norm(vec[:, small], axis=1) > 1e-3
+        who = ", ".join(self._label(idx[i]) for i in np.flatnonzero(part))
+        if top == 0.0:
+            what = f"the independent coordinate(s) {who} move no mass"
+        elif part.sum() == 1:
+            what = f"the independent coordinate {who} moves no mass (reduced mass {lam[0]:.3g} against {top:.3g})"
+        else:
+            what = (f"a combination of the independent coordinates {who} moves no mass (reduced mass "
+                    f"{lam[0]:.3g} against {top:.3g})")
+        raise ModelError("bodies", f"{what}; its acceleration is undefined (singular reduced mass matrix, "
+                         f"relative tolerance {MASS_RTOL:g}): give the bodies it moves a 'mass' (and 'inertia')")
 
     def _dead_centre(self, op, z) -> ToggleError:
         rod = self.cm.rod_names[self.kin.program.ops[op, 3]]
@@ -393,10 +456,27 @@ class Dynamics:
         reduced mass); once the rebound is slower than ``STICK`` (rad/s, or the
         model size per s) the coordinate rests on the stop, held by a Lagrange
         multiplier, until the multiplier would pull.
-        """
-        from scipy.integrate import solve_ivp
 
-        times = np.asarray(times, dtype=float)
+        times : (N,) s, finite and strictly increasing; one time gives the initial state.
+        rtol : relative tolerance, RTOL_MIN (2.2e-14) <= rtol < 1.
+        method : one of METHODS, or a scipy OdeSolver subclass.
+
+        Raises ModelError for bad arguments and for independent coordinates that move
+        no mass (see :meth:`check_mass`), SolveError where the integration stops.
+        """
+        from scipy.integrate import OdeSolver, solve_ivp
+
+        times = _times(times)
+        rtol = _real(rtol, "rtol")
+        if rtol.ndim != 0:
+            raise ModelError("rtol", "must be one number")
+        if not RTOL_MIN <= rtol < 1.0:
+            raise ModelError("rtol", f"must be at least {RTOL_MIN:.2g} (100 x machine epsilon) and below 1, "
+                             f"got {float(rtol):.3g}")
+        rtol = float(rtol)
+        if not (method in METHODS if isinstance(method, str)
+                else isinstance(method, type) and issubclass(method, OdeSolver)):
+            raise ModelError("method", f"unknown method {method!r} (expected one of {', '.join(METHODS)})")
         k, cm = self.k, self.cm
         z0, zd0 = self.initial()
         stops = self._stops()
@@ -416,10 +496,14 @@ class Dynamics:
             return eq
 
         y = np.concatenate([z0, zd0, [0.0, 0.0]])
-        q0 = self.equations(times[0], z0, zd0, guess[0]).q
+        eq0 = self.equations(times[0], z0, zd0, guess[0])
+        self.check_mass(eq0.Mr)
+        q0 = eq0.q
         for j, bound, side, _, where in stops:
             if side * (q0[j] - bound) > 1e-12 * max(1.0, abs(bound)):
                 raise ModelError(where, "the initial position is beyond this stop")
+        if len(times) == 1:                         # nothing to integrate: the initial state
+            return self._result([(times, y[:, None], None)], stops, ([], []))
         stick = STICK * np.where(cm.is_angle, 1.0, self.model.size())
         t, stuck, segments, impacts = times[0], None, [], 0
         while True:
@@ -584,26 +668,48 @@ class Dynamics:
         return DynamicsResult(kres, kinetic, potential, Y[-2], Y[-1], lambda: _loads(self, kres, Z / cm.driver_scale))
 
     def modes(self, at=None, h: float = 1e-6, lock=()) -> ModesResult:
-        """Natural frequencies (Hz, ascending) and mode shapes (k, m) about z = at (model units).
+        """Natural frequencies (Hz, ascending) and mode shapes (k, m) about z = at.
 
+        at : (k,) the drivers' values (model units), default 0 (the design position).
+        h : central-difference step of the stiffness, kernel units (rad, model length).
         lock : drivers (independent coordinates) held fixed, e.g. the stick, for the
             surface's own frequency against the control-system stiffness; the others
             are free.  A locked coordinate is zero in every shape.
         A negative frequency marks a mode of negative stiffness (a position that is not
-        a stable equilibrium): -sqrt(|w^2|) / 2 pi."""
+        a stable equilibrium): -sqrt(|w^2|) / 2 pi.
+
+        The stiffness is the tangent one at the position: a torsion spring inside its
+        free play adds none (the frequencies hold for motions within the dead band),
+        and one at the band's edge half its own (the central difference straddles the
+        kink); either case is in the result's ``warnings``.  Raises ModelError for bad
+        arguments, a model without freedoms, or free coordinates that move no mass."""
         from scipy.linalg import eigh
 
-        cm = self.cm
+        cm, model = self.cm, self.model
         names = list(cm.driver_names)
+        if self.k == 0:
+            raise ModelError("bodies", "the model has no freedom to vibrate: every coordinate is fixed by its "
+                             "joint or the constraints")
+        lock = (lock,) if isinstance(lock, str) else tuple(lock)
         for d in lock:
             if d not in names:
-                raise ModelError("--lock", f"unknown driver '{d}' (the independent coordinates are: {', '.join(names)})")
+                raise ModelError("lock", f"unknown driver '{d}' (the independent coordinates are: {', '.join(names)})")
         free = [i for i, d in enumerate(names) if d not in lock]
         if not free:
-            raise ModelError("--lock", "every independent coordinate is locked: nothing is left to vibrate")
-        z0 = np.zeros(self.k) if at is None else np.asarray(at, dtype=float) * cm.driver_scale
+            raise ModelError("lock", "every independent coordinate is locked: nothing is left to vibrate")
+        z0 = np.zeros(self.k)
+        if at is not None:
+            at = _real(at, "at").ravel()
+            if at.size != self.k:
+                raise ModelError("at", f"needs {self.k} value(s), one per independent coordinate ({', '.join(names)})")
+            z0 = at * cm.driver_scale
+        h = _real(h, "h")
+        if h.ndim != 0 or not h > 0:
+            raise ModelError("h", "must be one positive number")
+        h = float(h)
         zd = np.zeros(self.k)
         Mr, _, q0, *_ = self.equations(0.0, z0, zd, np.zeros(cm.n))
+        self.check_mass(Mr, free)
         K = np.zeros((self.k, self.k))
         for i in range(self.k):
             e = np.zeros(self.k)
@@ -615,8 +721,63 @@ class Dynamics:
         w2, sub = eigh(K[np.ix_(free, free)], Mr[np.ix_(free, free)])
         shapes = np.zeros((self.k, len(free)))
         shapes[free] = sub
+        normalised = shapes / cm.driver_scale[:, None]
+        for i in range(len(free)):      # largest component +1 (the first of equal ones)
+            a = np.abs(normalised[:, i])
+            top = normalised[np.argmax(a >= (1.0 - 1e-9) * a.max()), i]
+            normalised[:, i] /= top
+            shapes[:, i] *= np.sign(top)
         freq = np.sign(w2) * np.sqrt(np.abs(w2)) / (2 * np.pi)
-        return ModesResult(freq, shapes, tuple(names))
+        units = tuple(model.units.angle if model.driver_is_angle(d) else model.units.length for d in names)
+        return ModesResult(freq, shapes, tuple(names), normalised, units, self._free_play(q0, h))
+
+    def _free_play(self, q, h: float) -> tuple:
+        """Warnings for the torsion springs whose free play the stiffness at q (kernel
+        units) does not see: inside the dead band, or within h of its edge."""
+        cm, model = self.cm, self.model
+        out = []
+        for name, el in model.elements.items():
+            if el.type != "torsion_spring" or el.free_play == 0 or el.stiffness == 0:
+                continue
+            j = cm.coordinates.index(el.coordinate)
+            s = model.angle_scale() if cm.is_angle[j] else 1.0
+            unit = model.units.angle if cm.is_angle[j] else model.units.length
+            gap = abs(q[j] - el.neutral * s) - 0.5 * el.free_play * s
+            where = (f"{el.coordinate} = {q[j] / s:.6g} {unit}, dead band {el.neutral:g} +- {0.5 * el.free_play:g} "
+                     f"{unit}")
+            if abs(gap) <= h:
+                out.append(f"torsion spring '{name}' is at the edge of its free play ({where}): its stiffness counts "
+                           "half (the central difference straddles the edge)")
+            elif gap < 0:
+                out.append(f"torsion spring '{name}' is inside its free play ({where}): its stiffness does not count; "
+                           "the frequencies hold for motions within the dead band")
+        return tuple(out)
+
+
+def _real(values, what: str) -> np.ndarray:
+    """values as a float array; ModelError at `what` unless they are real, finite numbers."""
+    try:
+        a = np.asarray(values)
+    except (TypeError, ValueError):     # ragged sequences
+        raise ModelError(what, "must be numbers") from None
+    if a.dtype.kind == "c":
+        raise ModelError(what, "must be real numbers, not complex")
+    if a.dtype.kind not in "iuf":
+        raise ModelError(what, f"must be numbers, got {values!r:.60}")
+    a = a.astype(float)
+    if not np.all(np.isfinite(a)):
+        raise ModelError(what, "must be finite numbers (got nan or inf)")
+    return a
+
+
+def _times(times) -> np.ndarray:
+    """Sample times (N,) s: at least one, finite, strictly increasing."""
+    t = _real(times, "times").ravel()
+    if t.size == 0:
+        raise ModelError("times", "needs at least one time")
+    if np.any(np.diff(t) <= 0):
+        raise ModelError("times", "must be strictly increasing")
+    return t
 
 
 def free_coordinates(model):
@@ -751,8 +912,11 @@ def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:
 
 
 def inverse(model, times) -> LoadsResult:
-    """Inverse dynamics along the drivers' motion: a LoadsResult whose efforts include
-    inertia and gravity (see the module docstring)."""
+    """Inverse dynamics along the drivers' motion at times (N,) s, finite and strictly
+    increasing: a LoadsResult whose efforts include inertia and gravity (see the module
+    docstring).  A model without mass is allowed: its motion is prescribed, so the
+    efforts are the quasi-static ones (those of :func:`aerolink.statics.loads`)."""
+    times = _times(times)
     dyn = Dynamics(model)
     if dyn.free:
         raise ModelError("drivers", "inverse dynamics needs every freedom driven; the drivers leave "
