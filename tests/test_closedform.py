@@ -740,12 +740,14 @@ def impossible_models():
 @pytest.mark.parametrize("case", ["seed-CD", "slider-rod"])
 def test_impossible_rod_length_raises_assembly_error_on_both_paths(case):
     """A rod that cannot reach: AssemblyError naming the rod on both paths, from
-    simulate, sweep and the first step."""
+    compile (the design position is checked once, for every analysis) and from
+    simulate and sweep."""
     model, rod = impossible_models()[case]
     driver = next(iter(model.drivers))
     for method in ("closed-form", "newton"):
-        kin = aerolink.compile(model, method=method)
-        for run in (lambda: kin.simulate([0.0, 0.1]), lambda: kin.sweep(driver, [0.0, 1.0]), lambda: kin.step(0.0)):
+        for run in (lambda: aerolink.compile(model, method=method),
+                    lambda: aerolink.simulate(model, [0.0, 0.1], method=method),
+                    lambda: aerolink.sweep(model, driver, [0.0, 1.0], method=method)):
             with pytest.raises(AssemblyError) as info:
                 run()
             assert info.value.constraint == rod, method

@@ -265,7 +265,10 @@ def test_seed_aileron_travel_at_15_deg_stick(seed):
     about +y) and the left about 15.3 deg down: the numbers of the user's issue
     (the Cessna 172 travel of REFERENCES.md is 20 up / 15 down).  Tolerance 0.05 deg
     against the issue, 1e-7 deg against the closed form.  The sine driver reaches
-    15 deg at t = 0.5 s."""
+    15 deg at t = 0.5 s (amplitude set to 15 deg here: the example's is smaller)."""
+    data = copy.deepcopy(SEED_DATA)
+    data["drivers"]["roll_input"]["motion"]["amplitude"] = 15.0
+    seed = aerolink.model_from_dict(data)
     r = aerolink.simulate(seed, np.linspace(0.0, 0.5, 11))
     right, left = r.coordinate("aileron_r")[-1], r.coordinate("aileron_l")[-1]
     assert r.coordinate("stick")[-1] == pytest.approx(15.0, abs=1e-9)

@@ -88,9 +88,15 @@ class KinematicsResult(ColumnTable):
 
     @staticmethod
     def column_names(variable: str, coordinates, point_names) -> list[str]:
-        """The CSV column names of a run, in order (without computing it)."""
-        names = [variable] + [f"{p}:{c}" for p in ("q", "qd", "qdd") for c in coordinates]
-        return names + [f"{p}.{s}{a}" for p in point_names for s in ("", "v", "a") for a in "xyz"]
+        """The CSV column names of a run, in order (without computing it).
+
+        Raises ModelError when two entries would write the same column (say a
+        point ``A`` and a point ``A.v``: both would give ``A.vx``).
+        """
+        entries = [(variable, f"the {variable} column")]
+        entries += [(f"{p}:{c}", f"coordinate {c}") for p in ("q", "qd", "qdd") for c in coordinates]
+        entries += [(f"{p}.{s}{a}", f"point {p}") for p in point_names for s in ("", "v", "a") for a in "xyz"]
+        return unique_columns(entries)
 
     def take(self, index) -> "KinematicsResult":
         """The samples selected by `index` (a slice or index array) as a new result."""
@@ -111,21 +117,27 @@ class KinematicsResult(ColumnTable):
 
     def columns(self) -> dict[str, np.ndarray]:
         """Every output column by its CSV name, in CSV order."""
-        cols = {self.variable: self.values}
-        for prefix, arr in (("q", self.q), ("qd", self.qd), ("qdd", self.qdd)):
-            for j, name in enumerate(self.coordinates):
-                cols[f"{prefix}:{name}"] = arr[:, j]
-        for i, p in enumerate(self.point_names):
-            for suffix, arr in (("", self.X), ("v", self.V), ("a", self.A)):
-                for k, ax in enumerate("xyz"):
-                    cols[f"{p}.{suffix}{ax}"] = arr[:, i, k]
-        return cols
+        arrays = [self.values] + [arr[:, j] for arr in (self.q, self.qd, self.qdd) for j in range(len(self.coordinates))]
+        arrays += [arr[:, i, k] for i in range(len(self.point_names)) for arr in (self.X, self.V, self.A) for k in range(3)]
+        return dict(zip(self.column_names(self.variable, self.coordinates, self.point_names), arrays))
 
     def plot(self, path=None):
         """Coordinates against the variable (matplotlib); see :mod:`aerolink.plotting`."""
         from .plotting import plot_kinematics
 
         return plot_kinematics(self, path)
+
+
+def unique_columns(entries) -> list[str]:
+    """The column names of (column, what writes it) pairs, in order; a ModelError
+    naming both entries when two of them would write the same column."""
+    seen = {}
+    for column, owner in entries:
+        if column in seen:
+            raise ModelError("columns", f"{seen[column]} and {owner} would both write the column '{column}'; "
+                             "rename one of them")
+        seen[column] = owner
+    return list(seen)
 
 
 Schedule = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
@@ -364,32 +376,13 @@ class _Path:
             raise self._assembly_error(st.q, goal, u0) from None
 
     def _assembly_error(self, q, goal: Target, u0: float) -> AssemblyError:
-        """Name the first block, in solving order, that cannot close, and its best miss.
-
-        Each block is fitted by least squares in its own unknowns with the
-        earlier blocks' values fixed, so the miss of a rod is the geometric
-        shortfall of its loop (how far the rod end stays from reaching).
-        """
-        from scipy.optimize import least_squares
-
-        cm, solver = self.kin.cm, self.kin.newton
-        q = np.array(q, dtype=float)
-        for rows, cols in solver.blocks:
-            rows = solver.rows[rows]
-
-            def miss(x, rows=rows, cols=cols):
-                qq = q.copy()
-                qq[cols] = x
-                return cm.closure_miss(qq[None], goal.L[None], goal.c[None])[0, rows]
-
-            fit = least_squares(miss, q[cols], method="lm")
-            q[cols] = fit.x
-            worst = int(np.argmax(np.abs(fit.fun)))
-            if abs(fit.fun[worst]) > 1e3 * solver.tol:
-                name = cm.rows[rows[worst]].owner
-                return AssemblyError(f"cannot assemble the linkage at {self.where(u0)}: constraint {name} misses "
-                                     f"by {abs(fit.fun[worst]):.4g} {self.kin.model.units.length} at best",
-                                     constraint=name, at=u0)
+        """The error for an assembly stuck at q: the first block that cannot close (see
+        :meth:`Kinematics._worst_block`) and its best miss."""
+        worst = self.kin._worst_block(q, goal)
+        if worst is not None:
+            name, miss = worst
+            return AssemblyError(f"cannot assemble the linkage at {self.where(u0)}: constraint {name} misses "
+                                 f"by {miss:.4g} {self.kin.model.units.length} at best", constraint=name, at=u0)
         return AssemblyError(f"cannot assemble the linkage at {self.where(u0)} from the design position "
                              "(every loop closes on its own, but the path from the design position is blocked)", at=u0)
 
@@ -419,13 +412,47 @@ class _Path:
                                 self.driver, margins)
 
 
+def real_array(values, what: str) -> np.ndarray:
+    """User numbers as a float array, or a ModelError naming `what`.
+
+    Strings, booleans, complex numbers (which a float conversion would truncate
+    silently) and anything else that is not a real number are refused; so are
+    NaN and infinities.
+    """
+    try:
+        a = np.asarray(values)
+        if a.dtype == object:
+            a = np.asarray([_real_scalar(x) for x in a.ravel()], dtype=float).reshape(a.shape)
+    except (TypeError, ValueError):
+        raise ModelError(what, f"must be real numbers, got {values!r}") from None
+    if a.dtype.kind not in "iuf":
+        kind = {"c": "complex numbers", "b": "booleans", "U": "text", "S": "text"}.get(a.dtype.kind, a.dtype)
+        raise ModelError(what, f"must be real numbers, not {kind}")
+    a = a.astype(float)
+    if not np.all(np.isfinite(a)):
+        raise ModelError(what, "must be finite numbers")
+    return a
+
+
+def _real_scalar(x) -> float:
+    if isinstance(x, (bool, np.bool_, complex, np.complexfloating, str, bytes)):
+        raise TypeError(x)
+    return float(x)
+
+
+def real_number(value, what: str) -> float:
+    """One user number as a float (see :func:`real_array`)."""
+    a = real_array(value, what)
+    if a.ndim != 0:
+        raise ModelError(what, f"must be one number, got an array of shape {a.shape}")
+    return float(a)
+
+
 def _samples(values, what: str) -> np.ndarray:
     """Sample values as a 1-D array; times must also be strictly increasing."""
-    s = np.asarray(values, dtype=float).ravel()
+    s = real_array(values, what).ravel()
     if s.size == 0:
         raise ModelError(what, "needs at least one value")
-    if not np.all(np.isfinite(s)):
-        raise ModelError(what, "must be finite numbers")
     if what == "times" and np.any(np.diff(s) <= 0):
         raise ModelError("times", "must be strictly increasing")
     return s
@@ -473,6 +500,67 @@ class Kinematics:
         self.method = "newton" if self.program is None else "closed-form"
         self._time = _Path(self, None)
         self._step = None
+        self._check_design()
+
+    def _check_design(self) -> None:
+        """Raise AssemblyError when the linkage cannot be assembled at its design
+        position: every driver at zero (a driven rod at its nominal length) and the
+        rods at their given lengths.
+
+        At the design coordinates q = 0 the closures hold by construction except a
+        rod whose ``length`` differs from its design distance (a rigged or toleranced
+        rod).  Such a model is assembled from the design distances to the given
+        lengths, the drivers held at zero, as the solvers assemble it; where that
+        fails, the error names the rods off their design distance and the first loop
+        that cannot close, with its best miss.
+        """
+        cm, solver = self.cm, self.newton
+        off = np.flatnonzero(np.abs(cm.rod_nominal - cm.rod_design) > solver.tol)
+        if off.size == 0:
+            return
+        z = np.zeros(len(cm.driver_names))
+        dL = cm.rod_nominal - cm.rod_design
+        path = lambda lam: Target(cm.rod_design + lam * dL, z, dL, z)
+        try:
+            solver.track(np.zeros(cm.n), 0.0, 1.0, path, 1.0)
+            return
+        except Stuck as st:
+            worst = self._worst_block(st.q, path(1.0))
+        u = self.model.units.length
+        misfit = " and ".join(f"{cm.rod_names[k]}: distance {cm.rod_design[k]:.5g} {u}, length "
+                              f"{cm.rod_nominal[k]:.5g} {u} (off by {abs(dL[k]):.5g} {u})" for k in off)
+        name = worst[0] if worst is not None else cm.rod_names[off[0]]
+        how = f": constraint {worst[0]} misses by {worst[1]:.4g} {u} at best" if worst is not None else ""
+        raise AssemblyError(f"the design position does not satisfy {misfit}, and no position with the drivers "
+                            f"at zero does{how}", constraint=name, at=0.0)
+
+    def _worst_block(self, q, goal: Target):
+        """(constraint, miss) of the first block, in solving order, that cannot close
+        at `goal` from q, or None when every block closes.
+
+        Each block is fitted by least squares in its own unknowns with the
+        earlier blocks' values fixed, so the miss of a rod is the geometric
+        shortfall of its loop (how far the rod end stays from reaching), in the
+        model length unit.
+        """
+        from scipy.optimize import least_squares
+
+        cm, solver = self.cm, self.newton
+        q = np.array(q, dtype=float)
+        for rows, cols in solver.blocks:
+            rows = solver.rows[rows]
+
+            def miss(x, rows=rows, cols=cols):
+                qq = q.copy()
+                qq[cols] = x
+                return cm.closure_miss(qq[None], goal.L[None], goal.c[None])[0, rows]
+
+            fit = least_squares(miss, q[cols], method="lm")
+            q[cols] = fit.x
+            worst = int(np.argmax(np.abs(fit.fun)))
+            if abs(fit.fun[worst]) > 1e3 * solver.tol:
+                return cm.rows[rows[worst]].owner, float(abs(fit.fun[worst]))
+        return None
 
     def _path(self, driver: str | None) -> _Path:
         if driver is None:
@@ -501,6 +589,8 @@ class Kinematics:
         """
         path = self._path(driver)
         s = _samples(values, "times" if driver is None else "values")
+        if isinstance(size, (bool, np.bool_)) or not isinstance(size, (int, np.integer)) or size < 1:
+            raise ModelError("size", f"must be a positive whole number of samples, got {size!r}")
         start = None
         for i in range(0, s.size, size):
             res, start = path.solve(s[i:i + size], start)
@@ -530,6 +620,13 @@ class Kinematics:
         path = self._path(driver)
         cm, base = self.cm, self.program.geometry
         given = {"points": points or {}, "axes": axes or {}, "origins": origins or {}, "lengths": lengths or {}}
+        value = real_array(value, "value")
+        if value.ndim > 1:
+            raise ModelError("value", f"must be a number or an (N,) array, got shape {value.shape}")
+        for section, entries in given.items():
+            if not isinstance(entries, dict):
+                raise ModelError(section, f"must be a mapping of names to values, got {type(entries).__name__}")
+            given[section] = {name: real_array(v, f"{section}.{name}") for name, v in entries.items()}
         sizes = [np.atleast_1d(value).shape[0]] + [
             (np.atleast_1d(v) if k == "lengths" else np.atleast_2d(v)).shape[0] for k, d in given.items() for v in d.values()]
         N = max(sizes)
@@ -543,27 +640,33 @@ class Kinematics:
             for name, v in given[section].items():
                 if name not in names:
                     raise ModelError(f"{section}.{name}", f"unknown name '{name}'")
-                v = np.asarray(v, dtype=float)
-                if (vector and v.shape[-1:] != (3,)) or v.ndim > 1 + vector or not np.all(np.isfinite(v)):
+                if (vector and v.shape[-1:] != (3,)) or v.ndim > 1 + vector:
                     raise ModelError(f"{section}.{name}", f"must be finite numbers shaped {'(N, 3)' if vector else '(N,)'}")
                 out[:, names.index(name)] = v
             return out
 
+        # the geometry is always given per variant (N rows), so that the kernel solves
+        # every variant on its own from the design position and flags each one that
+        # cannot assemble, also when only the driver's value varies, or N = 1
         pat = table(base.point_at, "points", list(cm.point_names))
         axis = table(base.axis, "axes", list(cm.body_names))
         origin = table(base.origin, "origins", list(cm.body_names))
         L0 = table(base.length, "lengths", list(cm.rod_names))
         if np.any(np.linalg.norm(axis, axis=-1) < 1e-12) or np.any(L0 <= 0):
             raise ModelError("variants", "axes must be non-zero and rod lengths positive")
-        geom = closedform.geometry(self.program.ops, origin, axis, pat, L0)
-        s = np.broadcast_to(np.asarray(value, dtype=float), (N,)).copy()
-        c, cd, cdd = path.sched(s)
-        q, qd, qdd, X, V, A, ratio, failed = closedform.solve(self.program, cm, c, cd, cdd, None, geom)
-        L = _rod_terms(cm, c, cd, cdd)[0] - cm.rod_nominal + L0
+        G = max(N, 2)              # the kernel reads one geometry row as one linkage along a motion
+        pad = lambda a: np.concatenate([a, a[:1]]) if G > N else a
+        geom = closedform.geometry(self.program.ops, pad(origin), pad(axis), pad(pat), pad(L0))
+        s = np.broadcast_to(value, (N,)).copy()
+        c, cd, cdd = (pad(x) for x in path.sched(s))
+        q, qd, qdd, X, V, A, ratio, failed = (x[:N] for x in closedform.solve(self.program, cm, c, cd, cdd, None, geom))
+        L = _rod_terms(cm, c[:N], cd[:N], cdd[:N])[0] - cm.rod_nominal + L0
         d = X[:, cm.rod_points[:, 0]] - X[:, cm.rod_points[:, 1]]
         res = np.max(np.abs((np.einsum("Nri,Nri->Nr", d, d) - L**2) / (2 * L0)), axis=1, initial=0.0)
+        ratio = np.where(failed[:, None], np.nan, ratio)
+        res = np.where(failed, np.nan, res)
         margins = {name: ratio[:, i] for i, name in enumerate(self.program.rod_names)}
-        return replace(path._result(s, q, qd, qdd, X, V, A, res, margins), failed=failed)
+        return replace(path._result(s, q, qd, qdd, X, V, A, res, margins), failed=np.array(failed, dtype=bool))
 
     def _state(self, c, cd, cdd, q_guess):
         """One configuration for driver values c (nd,) and their rates, kernel units:
@@ -594,9 +697,10 @@ class Kinematics:
         microseconds.  Steps may go forwards or backwards; each continues the
         branch and the angle count of the one before.
         """
+        t = real_number(t, "t")
         if self._step is None:
             self._step = _Stepper(self)
-        return self._step(float(t))
+        return self._step(t)
 
     def reset(self) -> None:
         """Forget the previous step: the next step starts from the design position."""
@@ -660,6 +764,33 @@ class _Stepper:
 def compile(model: Model, method: str = "auto") -> Kinematics:  # noqa: A001 - the API the issue names
     """Compile a model for kinematics (see :class:`Kinematics`)."""
     return Kinematics(model, method)
+
+
+def design_check(model: Model) -> None:
+    """Raise AssemblyError when the model cannot be assembled at its design position
+    (the drivers at zero, the rods at their given lengths): the rods off their
+    design distance, and the first loop that cannot close with its best miss.
+
+    Every :class:`Kinematics` makes this check when it is built; this function is
+    for ``aerolink check``, which also takes models that Kinematics refuses.  A
+    model whose drivers leave freedoms is checked with those coordinates held at
+    zero, as forward dynamics holds them; a model whose drivers conflict with the
+    linkage, or that sits at a dead centre, is not checked here (the structure
+    reports it).
+    """
+    cm = compile_model(model)
+    from .solver import RESIDUAL_TOL
+
+    if not np.any(np.abs(cm.rod_nominal - cm.rod_design) > RESIDUAL_TOL * cm.size):
+        return
+    from .dynamics import free_coordinates
+
+    try:
+        Kinematics(free_coordinates(model)[0], "newton")
+    except AssemblyError:
+        raise
+    except SolveError:
+        return
 
 
 def simulate(model: Model, times, method: str = "auto") -> KinematicsResult:

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .errors import ModelError, SolveError
+from .errors import AssemblyError, ModelError, SolveError
 from .kinematics import Kinematics
 from .statics import surface_signs
 
@@ -64,12 +64,24 @@ class TravelResult:
         lines = [f"travel of {self.driver}: {lo['value']:.4g} to {hi['value']:.4g} {self.unit} "
                  f"(ends: {lo['stop']}; {hi['stop']})"]
         for name, s in self.surfaces.items():
-            lines.append(f"surface {name}: deflection {s['deflection_at_negative']:.4g} / "
-                         f"{s['deflection_at_positive']:.4g} {s['angle_unit']} (TE down positive), "
-                         f"gearing at neutral {s['gearing_neutral']:.4g} ({s['gearing_min']:.4g} to "
-                         f"{s['gearing_max']:.4g}) {s['angle_unit']}/{self.unit}, differential up/down "
-                         f"{s['differential']:.4g}, trailing-edge travel {s['te_travel_up']:.4g} up / "
-                         f"{s['te_travel_down']:.4g} down {s['length_unit']}")
+            a, lu, u = s["angle_unit"], s["length_unit"], self.unit
+            lo_d, hi_d = s["deflection_at_negative"], s["deflection_at_positive"]
+            # trailing edge down positive: the end with the smaller deflection is the up end
+            (up, up_at), (down, down_at) = sorted([(lo_d, lo["value"]), (hi_d, hi["value"])])
+            sides = [(k, v, at, te) for k, v, at, te in (("up", -up, up_at, s["te_travel_up"]),
+                                                          ("down", down, down_at, s["te_travel_down"])) if v > 0]
+            if sides:
+                moves = (" / ".join(f"{k} {v:.4g}" for k, v, _, _ in sides) + f" {a} (at "
+                         + " / ".join(f"{at:.4g}" for _, _, at, _ in sides) + f" {u} of {self.driver})")
+                te = "trailing-edge travel " + " / ".join(f"{t:.4g} {k}" for k, _, _, t in sides) + f" {lu}"
+            else:
+                moves, te = "does not move", "no trailing-edge travel"
+            if s["differential"] is not None:
+                ratio = f"differential up/down {s['differential']:.4g}"
+            else:
+                ratio = "one way only, no differential" if sides else "no differential"
+            lines.append(f"surface {name}: {moves}, {ratio}, {te}; gearing at neutral {s['gearing_neutral']:.4g} "
+                         f"({s['gearing_min']:.4g} to {s['gearing_max']:.4g}) {a}/{u}")
         for name, r in self.rods.items():
             tr = f", toggle ratio max {r['toggle_ratio_max']:.4f}" if r.get("toggle_ratio_max") is not None else ""
             lines.append(f"rod {name}: transmission angle min {r['transmission_min']:.4g} deg at "
@@ -98,15 +110,21 @@ def _end(kin: Kinematics, driver: str, sign: float, reach: float):
     to_kernel = np.where(kin.cm.is_angle, kin.model.angle_scale(), 1.0)
 
     def solved(v):
-        """Coordinates at driver value v, reached from the design value 0, or the SolveError."""
+        """Coordinates at driver value v, reached from the design value 0, or the
+        SolveError that ends the travel before v (an assembly error ends nothing: it is raised)."""
         try:
             return kin.sweep(driver, [0.0, v]).q[1] * to_kernel
+        except AssemblyError:
+            raise
         except SolveError as e:
             return e
 
     def gap(v):
-        """Distance to the nearest stop, negative past it, and that stop's label."""
+        """Distance to the nearest stop, negative past it, and that stop's label.
+        Only asked at values that solve; one that does not raises its error."""
         q = solved(v)
+        if isinstance(q, SolveError):
+            raise q
         gaps = [((q[j] - b) if "min" in lab else (b - q[j]), lab) for j, b, lab in stops]
         return min(gaps, default=(math.inf, None))
 
@@ -166,7 +184,7 @@ def travel(model, driver: str | None = None, threshold: float = 30.0) -> TravelR
         out.surfaces[name] = {
             "deflection_at_negative": d_lo, "deflection_at_positive": d_hi,
             "gearing_neutral": float(rate[i0]), "gearing_min": float(rate.min()), "gearing_max": float(rate.max()),
-            "differential": abs(up) / abs(down) if down != 0 else math.inf,
+            "differential": _differential(up, down),
             "te_travel_up": float(np.linalg.norm(te[0 if d_lo < d_hi else -1] - te[i0])),
             "te_travel_down": float(np.linalg.norm(te[-1 if d_lo < d_hi else 0] - te[i0])),
             "angle_unit": model.units.angle, "length_unit": model.units.length}
@@ -181,6 +199,15 @@ def travel(model, driver: str | None = None, threshold: float = 30.0) -> TravelR
                                 f"{driver} = {values[k]:.4g} {unit}")
     out.warnings += toggles
     return out
+
+
+def _differential(up: float, down: float) -> float | None:
+    """|up| / |down| of a surface that moves both ways from neutral (TE down positive);
+    None for one moving one way only (a flap), where a ratio would mean nothing."""
+    big = max(abs(up), abs(down))
+    if up >= -1e-9 * big or down <= 1e-9 * big:
+        return None
+    return abs(up) / abs(down)
 
 
 def transmission_angles(kin: Kinematics, res) -> dict:
