@@ -52,7 +52,7 @@ def aileron_builder() -> ModelBuilder:
         b.add_point(name, body, at)
     for name, p, q in [("EF", "E", "F"), ("AB", "A", "B"), ("CD", "C", "D"), ("A1B1", "A1", "B1"), ("C1D1", "C1", "D1")]:
         b.add_rod(name, p, q)
-    b.add_driver("roll_input", {"type": "sine", "amplitude": 15, "frequency": 0.5}, coordinate="stick")
+    b.add_driver("roll_input", {"type": "sine", "amplitude": 14.5, "frequency": 0.5}, coordinate="stick")
     # issue 4: thin-aerofoil hinge moments of a 25% chord aileron (REFERENCES.md, E = 0.25)
     hm = {"ch0": 0, "ch_alpha": -0.565, "ch_delta": -0.944, "q": 0.001313, "S": 375000, "c": 250, "alpha": 2}
     b.add_surface("right", "aileron_r", "TE_r", hm)
@@ -89,7 +89,7 @@ def test_seed_model_content_matches_the_file(seed, seed_data):
     assert tuple(seed.points["C"].at) == (-51.423, 2561.284, -120.0)
     assert set(seed.constraints) == set(seed_data["constraints"])
     assert seed.drivers["roll_input"].coordinate == "stick"
-    assert seed.drivers["roll_input"].motion.amplitude == 15.0
+    assert seed.drivers["roll_input"].motion.amplitude == 14.5
     assert (seed.units.length, seed.units.angle) == ("mm", "deg")
 
 

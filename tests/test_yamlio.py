@@ -241,7 +241,7 @@ def test_complex_key_is_a_model_error(text):
 
 
 def test_huge_integer_literal_is_a_model_error():
-    text = SEED_TEXT.replace("amplitude: 15", "amplitude: 1" + "0" * 400)
+    text = re.sub(r"amplitude: [0-9.]+", "amplitude: 1" + "0" * 400, SEED_TEXT)
     with pytest.raises(ModelError) as e:
         loads(text, "f.yaml")
     assert e.value.location == "drivers.roll_input.motion.amplitude"
@@ -250,7 +250,7 @@ def test_huge_integer_literal_is_a_model_error():
 @pytest.mark.parametrize("tagged", ["!!int fifteen", "!!float fifteen", "!!int 0x", "!!bool maybe",
                                     "!!timestamp tomorrow", "!!map [1]"])
 def test_bad_explicit_tag_is_a_model_error(tagged):
-    text = SEED_TEXT.replace("amplitude: 15", "amplitude: " + tagged)
+    text = re.sub(r"amplitude: [0-9.]+", "amplitude: " + tagged, SEED_TEXT)
     with pytest.raises(ModelError) as e:
         loads(text, "f.yaml")
     assert e.value.source == f"f.yaml:{line_of(text, 'amplitude')}"
@@ -280,11 +280,14 @@ def test_dumps_is_plain_yaml():
     assert yaml.safe_load(text)["constraints"]["CD"] == {"type": "rod", "between": ["C", "D"]}
 
 
+# names are identifiers (a letter, then letters, digits, '_', '-'); among them words YAML 1.1
+# reads unquoted as booleans or null, which the writer must quote.  At most 6 characters, so
+# that they never meet the longer names the generator gives rods and drivers.
 NAME = st.one_of(
-    st.text(st.characters(categories=("L", "N"), include_characters="_-. :#'\"!&*[]{}"), min_size=1, max_size=6),
-    st.sampled_from(["yes", "no", "on", "null", "~", "1", "0x1f", "1e3", ".nan", "<<", "=", "-", "? x", "a: b",
-                     "2001-12-14", "true", "@x"]),
-)
+    st.from_regex(r"[A-Za-z][A-Za-z0-9_-]{0,5}", fullmatch=True),
+    st.sampled_from(["yes", "no", "on", "off", "null", "Null", "true", "False", "y", "n", "nan", "inf", "e1",
+                     "x-1", "E_", "a--b"]),
+).filter(lambda s: s not in ("ball", "hinge"))
 COORD = st.floats(-1e4, 1e4, allow_nan=False, allow_infinity=False)
 POS = st.floats(1e-3, 1e4, allow_nan=False, allow_infinity=False)
 REAL = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
@@ -358,7 +361,7 @@ def valid_model_dicts(draw):
         dist = math.dist(d["points"][p]["at"], d["points"][q]["at"])
         if dist <= 1e-8 * scale or draw(st.booleans()):
             rod["length"] = draw(POS)
-        d["constraints"][f"rod{k}"] = rod
+        d["constraints"][f"rod_{k:03d}"] = rod
     # one coincident closure between two different bodies
     if nb >= 1 and draw(st.booleans()):
         bi, bj = draw(st.lists(st.sampled_from(owners), min_size=2, max_size=2, unique=True))
@@ -371,10 +374,10 @@ def valid_model_dicts(draw):
             d["constraints"]["hinge"] = {"type": "revolute", "between": [extra[0], extra[1]], "axis": draw(AXIS)}
     movable = [b for b in bodies if d["bodies"][b]["joint"]["type"] != "fixed"]
     for b in draw(st.lists(st.sampled_from(movable), unique=True, max_size=2)) if movable else []:
-        d["drivers"][f"drive {b}"] = {"coordinate": b, "motion": draw(motions())}
+        d["drivers"][f"drive_{b}"] = {"coordinate": b, "motion": draw(motions())}
     rodnames = [c for c, v in d["constraints"].items() if v["type"] == "rod"]
     for c in draw(st.lists(st.sampled_from(rodnames), unique=True, max_size=2)) if rodnames else []:
-        d["drivers"][f"act {c}"] = {"constraint": c, "motion": draw(motions())}
+        d["drivers"][f"act_{c}"] = {"constraint": c, "motion": draw(motions())}
     for section in ("points", "constraints", "drivers"):
         if not d[section] and draw(st.booleans()):
             del d[section]

@@ -6,6 +6,7 @@ The error messages here are the ones a user reads after the location, e.g.
 from __future__ import annotations
 
 import math
+import re
 from typing import Annotated
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict
@@ -66,11 +67,19 @@ def _nonzero(v):
     return v
 
 
+NAME_RULE = "name must start with a letter and hold only letters, digits, '_' and '-'"
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*")
+
+
 def _name(v):
+    """A name of the model (body, point, constraint, ...): an identifier, so that it
+    reads the same in a dotted location, a response column and a YAML file."""
     if isinstance(v, bool) or v is None:
         raise ValueError(f"must be a name, got {v!r} (quote it: YAML reads yes/no/on/off/null unquoted as booleans or null)")
     if not isinstance(v, str) or not v:
         raise ValueError(f"must be a name, got {v!r}")
+    if not _NAME.fullmatch(v):
+        raise ValueError(f"{NAME_RULE}, got {v!r}")
     return v
 
 
@@ -79,3 +88,4 @@ PosNum = Annotated[float, BeforeValidator(_real), AfterValidator(_positive)]
 Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_vec3)]
 Axis = Annotated[tuple[float, float, float], BeforeValidator(_vec3), AfterValidator(_nonzero)]
 Name = Annotated[str, BeforeValidator(_name)]
+"""A name, checked by `_name`; used both for the keys of the model's sections and for references."""

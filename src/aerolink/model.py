@@ -592,8 +592,7 @@ def _location(loc: tuple) -> str:
         tagged = prev in ("joint", "motion") or (i == 2 and loc[0] in ("constraints", "elements"))
         if tagged and p in _TAGS:
             continue
-        if p == "[key]":   # a bad mapping key: the location is the mapping itself
-            parts.pop()
+        if p == "[key]":   # a bad mapping key: the location ends with the key itself
             break
         parts.append(str(p))
     return ".".join(parts)
@@ -605,8 +604,6 @@ def _message(err: dict) -> str:
         return "unknown key"
     if kind == "missing":
         return "missing required key"
-    if err["loc"] and err["loc"][-1] == "[key]":
-        return f"key {err['input']!r}: " + _message({**err, "loc": ()})
     if kind == "union_tag_invalid":
         ctx = err.get("ctx", {})
         return f"unknown type {ctx.get('tag')!r} (expected one of {ctx.get('expected_tags')})"

@@ -1,22 +1,42 @@
 """Model files in YAML: reading (with line numbers in errors) and writing.
 
-Reading rejects duplicate keys (PyYAML would silently keep the last one) and
-reports every problem as ``file:line: location: message``.
+Reading rejects duplicate keys (PyYAML would silently keep the last one),
+refuses documents whose aliases expand beyond `MAX_NODES` ("billion laughs")
+before anything walks the expanded tree, and reports every problem as
+``file:line: location: message``.  Writing either dumps a model afresh
+(:func:`dumps`) or writes a changed model back into the text it was read from,
+keeping the file's comments (:func:`update_text`).
 """
 from __future__ import annotations
 
+import io
 import os
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
 import yaml
+from ruamel.yaml import YAML
+from ruamel.yaml.comments import CommentedMap, CommentedSeq
+from ruamel.yaml.representer import RoundTripRepresenter
 
 from .errors import ModelError
-from .model import Model, model_from_dict
+from .model import Model, error_from_validation, model_from_dict
+
+MAX_NODES = 1_000_000
+"""Largest document the reader accepts, counted in YAML nodes with every alias
+expanded (a real model has a few thousand)."""
+
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+_VALUE_TAG = "tag:yaml.org,2002:value"
 
 
 class _Loader(yaml.SafeLoader):
     """Safe loader that refuses duplicate keys and reports bad tagged values with their line."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._flattened: set[int] = set()
 
     def construct_object(self, node, deep=False):
         try:
@@ -28,12 +48,24 @@ class _Loader(yaml.SafeLoader):
                 None, None, f"{node.value!r} is not a valid {node.tag.rsplit(':', 1)[-1]} ({type(e).__name__})",
                 node.start_mark) from None
 
+    def flatten_mapping(self, node):
+        # The keys written in a mapping are checked before '<<' merges other mappings'
+        # keys into it: a written key overrides a merged one (YAML merge semantics), and
+        # only a key written twice is a duplicate.  PyYAML flattens a merged mapping in
+        # place, so each mapping is checked once, before its first flattening.
+        if id(node) in self._flattened:
+            return
+        self._flattened.add(id(node))
+        _check_keys(self, node)
+        super().flatten_mapping(node)
 
-def _construct_mapping(loader: _Loader, node: yaml.MappingNode, deep: bool = False):
-    loader.flatten_mapping(node)          # resolve '<<' merge keys first, as SafeLoader does
+
+def _check_keys(loader: _Loader, node: yaml.MappingNode) -> None:
     seen: dict[Any, int] = {}
     for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=True)
+        if key_node.tag == _MERGE_TAG:
+            continue
+        key = key_node.value if key_node.tag == _VALUE_TAG else loader.construct_object(key_node, deep=True)
         if not isinstance(key, (str, int, float, bool)) and key is not None:
             raise yaml.MarkedYAMLError(problem=f"a key must be a plain name, not a {type(key).__name__}",
                                        problem_mark=key_node.start_mark)
@@ -41,47 +73,53 @@ def _construct_mapping(loader: _Loader, node: yaml.MappingNode, deep: bool = Fal
             raise yaml.MarkedYAMLError(problem=f"duplicate key {key!r} (first defined on line {seen[key] + 1})",
                                        problem_mark=key_node.start_mark)
         seen[key] = key_node.start_mark.line
-    return loader.construct_mapping(node, deep=deep)
 
 
-_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
-def _lines(node, path=(), out=None) -> dict[tuple, int]:
-    """Map each dotted path in the document to its 1-based line."""
-    out = {} if out is None else out
-    out[path] = node.start_mark.line + 1
+def _children(node) -> list:
     if isinstance(node, yaml.MappingNode):
-        for k, v in node.value:
-            key = k.value
-            out[path + (key,)] = k.start_mark.line + 1
-            _lines(v, path + (key,), out)
-            out[path + (key,)] = k.start_mark.line + 1
-    elif isinstance(node, yaml.SequenceNode):
-        for i, v in enumerate(node.value):
-            _lines(v, path + (str(i),), out)
-    return out
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return node.value
+    return []
 
 
-def _line_of(lines: dict[tuple, int], location: str) -> int | None:
-    parts = tuple(location.split(".")) if location else ()
-    while parts not in lines and parts:
-        parts = parts[:-1]
-    return lines.get(parts)
+def _check_expansion(root, source: str) -> None:
+    """Refuse a node graph whose aliases expand to more than `MAX_NODES` nodes, or
+    that contains itself.
+
+    The expanded size of a node is 1 + the sizes of its children, memoised per
+    node, so this takes time linear in the composed graph, never expanding it.
+    """
+    size: dict[int, int] = {}
+    open_: set[int] = set()           # nodes whose children are being counted
+    stack = [(root, False)]
+    while stack:
+        node, closing = stack.pop()
+        if closing:
+            open_.discard(id(node))
+            n = size[id(node)] = 1 + sum(size[id(c)] for c in _children(node))
+            if n > MAX_NODES:
+                raise ModelError("", f"YAML aliases expand to more than {MAX_NODES:,} nodes",
+                                 f"{source}:{node.start_mark.line + 1}")
+        elif id(node) in open_:       # reached again from inside itself
+            raise ModelError("", "YAML error: an alias refers to a node that contains it (a recursive alias)",
+                             f"{source}:{node.start_mark.line + 1}")
+        elif id(node) not in size:
+            open_.add(id(node))
+            stack.append((node, True))
+            stack.extend((c, False) for c in _children(node))
 
 
-def loads(text: str, source: str = "<string>") -> Model:
-    """Read a model from YAML text.  Raises ModelError with ``source:line``."""
+def _parse(text: str, source: str):
+    """The document's node graph and its data (both None for an empty document)."""
+    loader = None
     try:
-        return _loads(text, source)
-    except RecursionError:
-        raise ModelError("", "YAML error: an alias refers to itself (or the nesting is too deep)", source) from None
-
-
-def _loads(text: str, source: str) -> Model:
-    try:
-        node = yaml.compose(text, Loader=_Loader)
-        data = yaml.load(text, Loader=_Loader)
+        loader = _Loader(text)
+        node = loader.get_single_node()
+        if node is None:
+            return None, None
+        _check_expansion(node, source)
+        return node, loader.construct_document(node)
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         line = f":{mark.line + 1}" if mark is not None else ""
@@ -92,14 +130,75 @@ def _loads(text: str, source: str) -> Model:
                          source) from None
     except yaml.YAMLError as e:
         raise ModelError("", "YAML error: " + " ".join(str(e).split()), source) from None
+    except RecursionError:
+        raise ModelError("", "YAML error: the nesting is too deep", source) from None
+    finally:
+        if loader is not None:
+            loader.dispose()
 
+
+def _line_of(node, location: str) -> int:
+    """1-based line of a dotted location in the document: the line of its last key
+    found (a missing key is reported at the mapping that lacks it)."""
+    line = node.start_mark.line + 1
+    rest = location
+    while rest:
+        if isinstance(node, yaml.MappingNode):
+            # a key may itself hold dots; the longest key that fits wins, and the last
+            # of equal keys (a written key after the ones a merge brought in)
+            hit = None
+            for k, v in node.value:
+                if isinstance(k, yaml.ScalarNode) and (rest == k.value or rest.startswith(k.value + ".")):
+                    if hit is None or len(k.value) >= len(hit[0].value):
+                        hit = (k, v)
+            if hit is None:
+                break
+            line = hit[0].start_mark.line + 1
+            rest = rest[len(hit[0].value) + 1:]
+            node = hit[1]
+        elif isinstance(node, yaml.SequenceNode):
+            head, _, rest = rest.partition(".")
+            if not head.isdigit() or int(head) >= len(node.value):
+                break
+            node = node.value[int(head)]
+            line = node.start_mark.line + 1
+        else:
+            break
+    return line
+
+
+def _located(e: ModelError, node, source: str) -> ModelError:
+    return e.with_source(f"{source}:{_line_of(node, e.location)}")
+
+
+def loads(text: str, source: str = "<string>") -> Model:
+    """Read a model from YAML text.  Raises ModelError with ``source:line``."""
+    node, data = _parse(text, source)
     if data is None:
         raise ModelError("", "the file is empty", source)
     try:
         return model_from_dict(data)
     except ModelError as e:
-        line = _line_of(_lines(node), e.location) if node is not None else None
-        raise e.with_source(f"{source}:{line}" if line else source) from None
+        raise _located(e, node, source) from None
+
+
+def _read(path: str | os.PathLike) -> str:
+    """The text of a UTF-8 file; ModelError naming the file when it cannot be read."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        raise ModelError("", "no such file", str(p)) from None
+    except IsADirectoryError:
+        raise ModelError("", "is a directory, not a file", str(p)) from None
+    except OSError as e:
+        raise ModelError("", f"cannot read the file ({e.strerror or type(e).__name__})", str(p)) from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = raw.count(b"\n", 0, e.start) + 1
+        raise ModelError("", f"cannot read the file: it is not UTF-8 text (byte 0x{raw[e.start]:02x})",
+                         f"{p}:{line}") from None
 
 
 def load(path: str | os.PathLike) -> Model:
@@ -110,36 +209,153 @@ def load(path: str | os.PathLike) -> Model:
     ModelError
         For a missing or unreadable file or any problem in it, with file and line.
     """
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ModelError("", "no such file", str(p)) from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise ModelError("", f"cannot read the file ({e.__class__.__name__}: {e})", str(p)) from None
-    return loads(text, str(p))
+    return loads(_read(path), str(path))
 
 
-def load_validated(path, schema):
-    """Read a YAML file into a pydantic `schema` (a study or optimisation file);
-    ModelError with the file name for every problem."""
+def load_validated(path: str | os.PathLike, schema):
+    """Read a YAML file into a pydantic `schema` (a study or optimisation file).
+
+    Raises
+    ------
+    ModelError
+        For a missing or unreadable file or any problem in it, with file and line,
+        as :func:`load` does for a model.
+    """
     from pydantic import ValidationError
 
-    from .model import error_from_validation
-
-    try:
-        with open(path, encoding="utf-8") as f:
-            data = yaml.load(f, Loader=_Loader)
-    except (FileNotFoundError, IsADirectoryError):
-        raise ModelError("", "no such file", str(path)) from None
-    except yaml.YAMLError as e:
-        raise ModelError("", "YAML error: " + " ".join(str(e).split()), str(path)) from None
+    source = str(path)
+    node, data = _parse(_read(path), source)
+    if data is None:
+        raise ModelError("", "the file is empty", source)
     try:
         return schema.model_validate(data)
     except ValidationError as e:
-        raise error_from_validation(e).with_source(str(path)) from None
+        raise _located(error_from_validation(e), node, source) from None
 
 
 def dumps(model: Model) -> str:
     """YAML text of a model; ``loads(dumps(m)) == m``."""
     return yaml.safe_dump(model.to_dict(), sort_keys=False, default_flow_style=None)
+
+
+# ---- writing a changed model back into its file ----------------------------------------------
+
+class _Representer(RoundTripRepresenter):
+    """ruamel.yaml's round-trip writer, with new values written so that PyYAML (YAML
+    1.1, the reader) reads them back as they are: ruamel writes 1e-20 for a float,
+    a string to YAML 1.1, and leaves 'yes' or '1:30' unquoted."""
+
+
+def _represent_float(rep, v: float):
+    return rep.represent_scalar("tag:yaml.org,2002:float", yaml.representer.SafeRepresenter().represent_float(v).value)
+
+
+def _represent_str(rep, s: str):
+    if yaml.resolver.Resolver().resolve(yaml.ScalarNode, s, (True, False)) != "tag:yaml.org,2002:str":
+        return rep.represent_scalar("tag:yaml.org,2002:str", s, style='"')
+    return RoundTripRepresenter.represent_str(rep, s)
+
+
+_Representer.add_representer(float, _represent_float)
+_Representer.add_representer(str, _represent_str)
+
+
+def update_text(text: str, model: Model) -> str:
+    """The model file `text` rewritten to hold `model`, keeping its comments.
+
+    Only the values that differ between the model `text` describes and `model`
+    are written (changed leaves and lists, new keys, keys that are gone); the rest
+    keeps its text, and defaults the file leaves out stay out.  ``loads(result)
+    == model``.  Flow mappings written over several lines come out on one line
+    each, and the spaces that align them are lost (ruamel.yaml keeps comments,
+    not spacing inside flow collections).
+
+    Raises
+    ------
+    ModelError
+        When `text` is not a valid model.
+    """
+    old = loads(text).to_dict()
+    rt = YAML(typ="rt")
+    rt.Representer = _Representer
+    rt.preserve_quotes = True
+    rt.width = 4096                 # ruamel folds long flow mappings at 80 columns otherwise
+    doc = rt.load(text)
+    doc = _update(doc, old, model.to_dict(), _shared(doc), False)
+    out = io.StringIO()
+    rt.dump(doc, out)
+    return out.getvalue()
+
+
+def _shared(doc) -> set[int]:
+    """Ids of the collections of a round-trip document reached by more than one path
+    (aliases, and mappings merged into others with '<<')."""
+    seen: Counter[int] = Counter()
+    stack = [doc]
+    while stack:
+        x = stack.pop()
+        if not isinstance(x, (CommentedMap, CommentedSeq)):
+            continue
+        seen[id(x)] += 1
+        if seen[id(x)] > 1:
+            continue
+        if isinstance(x, CommentedMap):
+            stack.extend(x.merge)           # the mappings merged in: each one more path to them
+            stack.extend(x.values())        # these include the merged values
+        else:
+            stack.extend(x)
+    return {i for i, n in seen.items() if n > 1}
+
+
+def _update(doc, old, new, shared: set[int], copy: bool):
+    """`doc` (the file's value at one place) made to hold `new`, where it held `old`
+    (plain data, as `Model.to_dict`).  A collection reached by several paths, or
+    inside one (`copy`), is copied before it changes, so that its other uses stay."""
+    if old == new:
+        return doc
+    if isinstance(doc, CommentedMap) and isinstance(old, dict) and isinstance(new, dict):
+        copy = copy or id(doc) in shared
+        if copy:
+            doc = _copy(doc, CommentedMap(doc.items()))
+        for k in old.keys() - new.keys():
+            if any(k in m for m in doc.merge):
+                doc[k] = None               # a merged key cannot be deleted; null means absent
+            elif k in doc:
+                del doc[k]
+        for k, v in new.items():
+            if k in old and k in doc:
+                if old[k] != v:
+                    doc[k] = _update(doc[k], old[k], v, shared, copy)
+            elif k not in old or old[k] != v:    # a new key, or a default the file leaves out
+                doc[k] = _fresh(v)
+        return doc
+    if (isinstance(doc, CommentedSeq) and isinstance(old, list) and isinstance(new, list)
+            and len(doc) == len(old) == len(new)):
+        copy = copy or id(doc) in shared
+        if copy:
+            doc = _copy(doc, CommentedSeq(doc))
+        for i, (a, b) in enumerate(zip(old, new)):
+            if a != b:
+                doc[i] = _update(doc[i], a, b, shared, copy)
+        return doc
+    return _fresh(new)
+
+
+def _copy(doc, new):
+    """`new` (a shallow copy of `doc`) in `doc`'s flow or block style; without its
+    anchor, which stays with `doc`, and without its comments, which would be doubled."""
+    if doc.fa.flow_style():
+        new.fa.set_flow_style()
+    return new
+
+
+def _fresh(v):
+    """Plain data as round-trip collections; lists of numbers or names in flow style."""
+    if isinstance(v, dict):
+        return CommentedMap((k, _fresh(x)) for k, x in v.items())
+    if isinstance(v, list):
+        seq = CommentedSeq(_fresh(x) for x in v)
+        if not any(isinstance(x, (dict, list)) for x in v):
+            seq.fa.set_flow_style()
+        return seq
+    return v
