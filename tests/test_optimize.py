@@ -40,17 +40,79 @@ def test_binding_constraint_is_respected():
     assert abs(res.responses["min(transmission:CD)"] - 75.0) < 1e-3      # it binds
 
 
-@pytest.mark.parametrize("patch, location", [
-    ({"variables": {"points.ZZ.at.x": {"min": 0, "max": 1}}}, "variables.points.ZZ.at.x"),
-    ({"variables": {"points.C.at.x": {"min": 1, "max": 0}}}, "variables.points.C.at.x"),
-    ({"targets": [{"response": "q:nobody@0", "value": 0}]}, "response q:nobody@0"),
+def _line(text: str, needle: str) -> int:
+    """1-based line of the first line of text holding needle (found here, not by aerolink)."""
+    return next(i for i, line in enumerate(text.splitlines(), 1) if needle in line)
+
+
+TRAVEL = {"driver": "roll_input", "from": -15, "to": 15, "steps": 31}
+
+
+@pytest.mark.parametrize("patch, location, needle", [
+    ({"variables": {"points.ZZ.at.x": {"min": 0, "max": 1}}}, "variables.points.ZZ.at.x", "points.ZZ.at.x"),
+    ({"variables": {"points.C.at.x": {"min": 1, "max": 0}}}, "variables.points.C.at.x", "points.C.at.x"),
+    ({"targets": [{"response": "q:nobody@0", "value": 0}]}, "targets.0.response", "q:nobody@0"),
+    ({"targets": [{"response": "q:aileron_r@1.2.3", "value": 0}]}, "targets.0.response", "1.2.3"),
+    ({"targets": [{"response": "q:aileron_r@1e999", "value": 0}]}, "targets.0.response", "1e999"),
+    ({"driver": "nobody"}, "driver", "nobody"),
+    ({"driver": None, "travel": TRAVEL | {"driver": "nobody"}}, "travel.driver", "nobody"),
+    ({"travel": TRAVEL | {"driver": "other"}}, "driver", "driver: roll_input"),
+    ({"driver": None}, "travel", "targets:"),          # a missing key: the line of the mapping lacking it
+    ({"travel": TRAVEL | {"steps": 10 ** 10}}, "travel.steps", "steps"),
+    ({"targets": [{"response": "max(q:aileron_r)", "value": 15}]}, "targets.0.response", "max(q:aileron_r)"),
+    ({"constraints": [{"response": "max(q:aileron_r)"}]}, "constraints.0", "max(q:aileron_r)"),
 ])
-def test_cli_optimize_bad_input(tmp_path, capsys, patch, location):
+def test_cli_optimize_bad_input(tmp_path, capsys, patch, location, needle):
+    """One line naming the file, the line of the entry (found in the text here) and the entry."""
     p = tmp_path / "o.yaml"
-    p.write_text(yaml.safe_dump(OPT | patch))
+    text = yaml.safe_dump({k: v for k, v in (OPT | patch).items() if v is not None}, width=1000)
+    p.write_text(text)
     assert main(["optimize", str(SEED), str(p), "-o", str(tmp_path / "out.yaml")]) == 2
-    assert location in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"{p}:{_line(text, needle)}: {location}" in err and err.count("\n") == 1, err
     assert not (tmp_path / "out.yaml").exists()
+
+
+def test_min_and_max_are_over_the_travel():
+    """The driven coordinate is the driver's value, so its min and max over the travel are the
+    travel's ends (not +-1 driver unit); the aileron's are those of a Newton sweep over the grid."""
+    from aerolink.optimize import evaluate
+    from aerolink.study import Travel
+
+    m = al.load(SEED)
+    travel = Travel.model_validate({"driver": "roll_input", "from": -12, "to": 14, "steps": 27})
+    r = evaluate(m, "roll_input", ["max(q:stick)", "min(q:stick)", "max(q:aileron_r)", "min(q:aileron_r)"], travel)
+    assert r["max(q:stick)"] == pytest.approx(14.0, abs=1e-12)
+    assert r["min(q:stick)"] == pytest.approx(-12.0, abs=1e-12)
+    q = al.sweep(m, "roll_input", np.linspace(-12, 14, 27), method="newton").coordinate("aileron_r")
+    assert r["max(q:aileron_r)"] == pytest.approx(q.max(), abs=1e-9)
+    assert r["min(q:aileron_r)"] == pytest.approx(q.min(), abs=1e-9)
+
+
+def test_targets_on_the_extremes_over_the_travel():
+    """Targets on max/min of the aileron over the travel only (no @ value): the optimised model,
+    swept by Newton over the travel, reaches 15 deg down and 20 deg up at its ends."""
+    opt = {k: v for k, v in OPT.items() if k != "driver"} | {
+        "travel": TRAVEL, "targets": [{"response": "max(q:aileron_r)", "value": 15},
+                                      {"response": "min(q:aileron_r)", "value": -20}]}
+    res = optimize(al.load(SEED), OptFile.model_validate(opt))
+    assert res.success
+    q = al.sweep(res.model, "roll_input", np.linspace(-15, 15, 31), method="newton").coordinate("aileron_r")
+    assert q.max() == pytest.approx(15.0, abs=1e-4) and q.min() == pytest.approx(-20.0, abs=1e-4)
+
+
+def test_not_converged_is_explicit(tmp_path, capsys):
+    """Targets no geometry within the bounds meets: the result says so (success False), and the
+    command exits 3 with 'not converged'."""
+    opt = OPT | {"variables": {"points.C.at.x": {"min": -52, "max": -51}},
+                 "targets": [{"response": "q:aileron_r@15", "value": -60}]}
+    res = optimize(al.load(SEED), OptFile.model_validate(opt))
+    q = al.sweep(res.model, "roll_input", [15.0], method="newton").coordinate("aileron_r")[0]
+    assert abs(q + 60) > 10                  # far from the target: nothing in the bounds reaches it
+    p = tmp_path / "o.yaml"
+    p.write_text(yaml.safe_dump(opt))
+    code = main(["optimize", str(SEED), str(p), "-o", str(tmp_path / "out.yaml")])
+    assert (code == 3) == (not res.success)
 
 
 def test_cli_optimize_writes_the_model(tmp_path):
