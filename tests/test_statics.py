@@ -791,7 +791,8 @@ def test_reversing_the_hinge_axis_keeps_the_deflection():
 
 def expected_columns(m, driver):
     cols = ["input"] + [f"deflection:{k}" for k in m.surfaces] + [f"hinge_moment:{k}" for k in m.surfaces]
-    cols += [f"effort:{k}" for k in m.drivers] + [f"force:{k}" for k in m.constraints if m.constraints[k].type == "rod"]
+    cols += [f"effort:{k}" for k in m.drivers] + ([f"grip_force:{driver}"] if "grip" in m.points else [])
+    cols += [f"force:{k}" for k in m.constraints if m.constraints[k].type == "rod"]
     cols += [f"reaction:{b}.{c}" for b in m.body_order() for c in WRENCH]
     return cols
 
@@ -1018,3 +1019,85 @@ def test_pilot_case_preset_in_the_models_force_unit(force_unit, expected):
     np.testing.assert_allclose(np.linalg.norm(res.grip_force, axis=1), expected, rtol=1e-12)
     ref = pilot_case(m, "input", [0.0, 5.0], "hand_pt", expected, "rocker")
     np.testing.assert_allclose(res.force["rod"], ref.force["rod"], rtol=1e-12)
+
+
+# ---- stick force at the grip ----------------------------------------------------------------------
+
+def test_stick_force_by_virtual_work_and_by_hand():
+    """The seed's grip is 600 mm above the stick pivot, on the stick (axis x): a torque E
+    (N mm) at the stick is a force E / 600 mm at the grip.  Independently, by virtual work
+    F |dp| = E d(theta): F = E (pi / 180) / |dp/ds|, with dp/ds from fourth-order finite
+    differences of the grip's path along the sweep (s in deg), 1e-9 relative."""
+    m = aerolink.load(SEED)
+    s = np.linspace(-12.0, 12.0, 7)
+    res = loads(m, "roll_input", stencil_values(s))
+    n = len(s)
+    E = res.effort["roll_input"][:n]
+    F = res.grip_force["roll_input"][:n]
+    assert res.grip == "grip"
+    dp = fd(res.kinematics.point("grip"), n)                      # mm per deg
+    np.testing.assert_allclose(F, E * DEG / np.linalg.norm(dp, axis=1), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(F, E / 600.0, rtol=1e-12, atol=1e-12)
+    assert list(res.columns()).index("grip_force:roll_input") == list(res.columns()).index("effort:roll_input") + 1
+
+
+def test_grip_force_of_an_actuator_by_virtual_work():
+    """The flap's actuator (a rod driver, mm of stroke) with the trailing edge taken as the
+    grip: F |dp/ds| = E (the actuator force times the stroke), so F = E / |dTE/ds| with the
+    rate from finite differences of TE's path.  1e-9 relative."""
+    m = aerolink.load(FLAP)
+    s = np.linspace(5.0, 50.0, 4)
+    res = loads(m, "stroke", stencil_values(s), grip="TE")
+    n = len(s)
+    dp = fd(res.kinematics.point("TE"), n)
+    np.testing.assert_allclose(res.grip_force["stroke"][:n], res.effort["stroke"][:n] / np.linalg.norm(dp, axis=1),
+                               rtol=1e-9)
+    assert loads(m, "stroke", s).grip_force == {}                   # no point named grip: no stick force
+
+
+def test_grip_that_does_not_move_is_a_model_error():
+    with pytest.raises(ModelError, match="grip"):
+        loads(aerolink.load(FLAP), "stroke", [0.0, 10.0], grip="G")     # G is on the wing
+    with pytest.raises(ModelError, match="grip"):
+        loads(aerolink.load(FLAP), "stroke", [0.0, 10.0], grip="nowhere")
+
+
+def test_pilot_case_carries_the_force_it_applied():
+    """far23-elevator-stick is 167 lbf (14 CFR 23.397(b)) = 742.85 N; a number is kept as given."""
+    from aerolink.statics import pilot_case
+
+    m = crank_rocker_with_grip()
+    res = pilot_case(m, "input", [0.0, 5.0], "hand_pt", "far23-elevator-stick", "rocker")
+    assert res.pilot_force == pytest.approx(167.0 * LBF, rel=1e-12)
+    assert res.pilot_force == pytest.approx(742.85, abs=0.005)
+    assert res.preset == "far23-elevator-stick"
+    res = pilot_case(m, "input", [0.0, 5.0], "hand_pt", -120.0, "rocker")
+    assert (res.pilot_force, res.preset) == (-120.0, None)
+    np.testing.assert_allclose(np.linalg.norm(res.grip_force, axis=1), 120.0, rtol=1e-12)
+
+
+@pytest.mark.parametrize("force", [1 + 2j, np.complex128(3.0), "3", True, float("nan"), [1.0, 2.0]])
+def test_pilot_force_must_be_a_real_number_or_a_3_vector(force):
+    from aerolink.statics import pilot_case
+
+    with pytest.raises(ModelError, match="pilot force"):
+        pilot_case(crank_rocker_with_grip(), "input", [0.0, 5.0], "hand_pt", force, "rocker")
+
+
+@pytest.mark.parametrize("values", ["abc", [1 + 2j, 2.0], np.array([0.0, 1.0], dtype=complex), [0.0, float("nan")]])
+def test_loads_values_must_be_real_numbers(values):
+    with pytest.raises(ModelError, match="values"):
+        loads(aerolink.load(SEED), "roll_input", values)
+
+
+def test_a_column_written_twice_is_a_model_error():
+    """The safety net under the column names: two entries that would write one column."""
+    from dataclasses import replace
+
+    from aerolink.statics import LoadsResult
+
+    kin = replace(aerolink.sweep(aerolink.load(SEED), "roll_input", [0.0, 1.0]), variable="effort:roll_input")
+    res = LoadsResult(kin, {}, {}, {"roll_input": np.zeros(2)}, {}, {}, {})
+    with pytest.raises(ModelError, match="driver roll_input") as info:
+        res.columns()
+    assert "effort:roll_input" in str(info.value)

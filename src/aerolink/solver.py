@@ -23,7 +23,7 @@ import numpy as np
 
 from .compiled import CompiledModel
 from .errors import SolveError, ToggleError
-from .structure import Structure
+from .structure import Structure, raise_dead_centre
 
 RESIDUAL_TOL = 1e-11
 """Newton stops when every row's residual is below RESIDUAL_TOL x model size."""
@@ -73,12 +73,15 @@ class PositionSolver:
 
     Raises
     ------
+    ToggleError
+        When a loop is at a dead centre at the design position (named).
     SolveError
         When the drivers leave freedoms, or conflict with the constraints.
     """
 
     def __init__(self, cm: CompiledModel, structure: Structure):
         self.cm = cm
+        raise_dead_centre(structure)
         if structure.conflicting_drivers:
             raise SolveError("driver(s) " + ", ".join(structure.conflicting_drivers)
                              + " conflict with the constraints: their motion is already fixed by the linkage")

@@ -23,23 +23,30 @@ statically indeterminate linkage needs compliance to share its loads.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .errors import ModelError
-from .kinematics import Kinematics, KinematicsResult
+from .kinematics import Kinematics, KinematicsResult, real_array, unique_columns
 from .tables import ColumnTable
 from .units import FORCE_UNITS
 
 
-def _force_columns(force: dict, reaction: dict) -> dict:
-    """``force:<rod>`` and ``reaction:<body>.fx ... .mz`` columns."""
-    cols = {f"force:{k}": v for k, v in force.items()}
+def _force_columns(force: dict, reaction: dict) -> list:
+    """``force:<rod>`` and ``reaction:<body>.fx ... .mz`` columns as (name, owner, array)."""
+    cols = [(f"force:{k}", f"rod {k}", v) for k, v in force.items()]
     for body, w in reaction.items():
         for i, c in enumerate(("fx", "fy", "fz", "mx", "my", "mz")):
-            cols[f"reaction:{body}.{c}"] = w[:, i]
+            cols.append((f"reaction:{body}.{c}", f"body {body}", w[:, i]))
     return cols
+
+
+def _columns(entries) -> dict:
+    """{name: array} of (name, owner, array) entries; a ModelError naming both owners
+    when two entries would write the same column."""
+    names = unique_columns((name, owner) for name, owner, _ in entries)
+    return dict(zip(names, (a for _, _, a in entries)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,6 +61,10 @@ class LoadsResult(ColumnTable):
     force : {rod: (N,)} axial force, tension positive (actuators included)
     reaction : {body: (N, 6)} fx, fy, fz, mx, my, mz applied by the parent, global
     units : {"length", "angle", "force"}
+    grip_force : {driver: (N,)} force unit: the swept driver's effort as a force at
+        the grip point, along the grip's motion for increasing input (the stick
+        force); empty without a grip point
+    grip : the grip point, or None
     """
 
     kinematics: KinematicsResult
@@ -63,17 +74,21 @@ class LoadsResult(ColumnTable):
     force: dict
     reaction: dict
     units: dict
+    grip_force: dict = field(default_factory=dict)
+    grip: str | None = None
 
     def __len__(self) -> int:
         return len(self.kinematics)
 
     def columns(self) -> dict[str, np.ndarray]:
         """The columns of ``aerolink loads``, in order."""
-        cols = {self.kinematics.variable: self.kinematics.values}
-        cols |= {f"deflection:{k}": v for k, v in self.deflection.items()}
-        cols |= {f"hinge_moment:{k}": v for k, v in self.hinge_moment.items()}
-        cols |= {f"effort:{k}": v for k, v in self.effort.items()}
-        return cols | _force_columns(self.force, self.reaction)
+        k = self.kinematics
+        cols = [(k.variable, f"the {k.variable} column", k.values)]
+        cols += [(f"deflection:{s}", f"surface {s}", v) for s, v in self.deflection.items()]
+        cols += [(f"hinge_moment:{s}", f"surface {s}", v) for s, v in self.hinge_moment.items()]
+        cols += [(f"effort:{d}", f"driver {d}", v) for d, v in self.effort.items()]
+        cols += [(f"grip_force:{d}", f"driver {d}", v) for d, v in self.grip_force.items()]
+        return _columns(cols + _force_columns(self.force, self.reaction))
 
     def plot(self, path=None):
         """Efforts and rod forces against the input (matplotlib); see :mod:`aerolink.plotting`."""
@@ -108,7 +123,11 @@ def surface_signs(kin: Kinematics) -> dict:
     return out
 
 
-def loads(model, driver: str, values, kin: Kinematics | None = None) -> LoadsResult:
+GRIP = "grip"
+"""The point taken as the pilot's grip when `loads` is given none (the examples' name)."""
+
+
+def loads(model, driver: str, values, kin: Kinematics | None = None, grip: str | None = None) -> LoadsResult:
     """Driver efforts, rod forces and joint reactions along a sweep of `driver`.
 
     Parameters
@@ -116,12 +135,36 @@ def loads(model, driver: str, values, kin: Kinematics | None = None) -> LoadsRes
     model : Model
     driver : the swept driver; values : (N,) its values (model unit)
     kin : an already compiled Kinematics of the model (optional)
+    grip : the point the pilot holds, for the stick force ``grip_force:<driver>``;
+        default: the model's point named ``grip``, where it moves with the driver
+
+    Notes
+    -----
+    The stick force follows from virtual work: the effort E moving the input by
+    d(input) does the work of a force F at the grip moving it by |dp|, so
+    ``F = E / |dp/d(input)|`` with the input in kernel units (rad for an angle:
+    a torque E in force x length gives a force).  Positive F pushes the grip the
+    way it moves for increasing input.
     """
+    if grip is not None and grip not in model.points:
+        raise ModelError("grip", f"unknown point '{grip}'")
     kin, r, st = _configurations(model, driver, values, kin)
     held = {d: np.full(len(r), _held_value(model, d)) for d in model.drivers if d != driver}
     wrenches, deflection, moments = applied_wrenches(kin, r.q, st.S, held | {driver: r.values})
     effort, force, reaction, _ = _equilibrium(kin, st, wrenches)
-    return LoadsResult(r, deflection, moments, effort, force, reaction, model.units.model_dump())
+    point = grip if grip is not None else (GRIP if GRIP in model.points else None)
+    grip_force = {}
+    if point is not None:
+        cm = kin.cm
+        rate = np.linalg.norm(r.V[:, cm.point_names.index(point)], axis=1)       # |dp/d(input)|, model units
+        rate = rate / cm.driver_scale[cm.driver_names.index(driver)]             # per kernel unit of input
+        if np.all(rate > 1e-12):
+            grip_force[driver] = effort[driver] / rate
+        elif grip is not None:
+            raise ModelError("grip", f"point '{grip}' does not move with {driver} at every sample")
+        else:
+            point = None
+    return LoadsResult(r, deflection, moments, effort, force, reaction, model.units.model_dump(), grip_force, point)
 
 
 def applied_wrenches(kin: Kinematics, q, S, driver_values: dict):
@@ -194,6 +237,9 @@ class PilotResult(ColumnTable):
     grip_force : (N, 3) force at the grip, model force unit, global
     lock : (N,) torque (revolute) or force (prismatic) the locked coordinate holds
     force : {rod: (N,)} tension positive; reaction : {body: (N, 6)}
+    pilot_force : the magnitude applied, model force unit (a preset converted from
+        lbf; negative when given negative, pushing against the grip's motion)
+    preset : the preset name, or None
     """
 
     kinematics: KinematicsResult
@@ -203,12 +249,14 @@ class PilotResult(ColumnTable):
     force: dict
     reaction: dict
     units: dict
+    pilot_force: float | None = None
+    preset: str | None = None
 
     def columns(self) -> dict[str, np.ndarray]:
-        cols = {"input": self.kinematics.values}
-        cols |= {f"grip_force.{a}": self.grip_force[:, i] for i, a in enumerate("xyz")}
-        cols[f"lock:{self.locked}"] = self.lock
-        return cols | _force_columns(self.force, self.reaction)
+        cols = [("input", "the input column", self.kinematics.values)]
+        cols += [(f"grip_force.{a}", "the grip force", self.grip_force[:, i]) for i, a in enumerate("xyz")]
+        cols.append((f"lock:{self.locked}", f"lock {self.locked}", self.lock))
+        return _columns(cols + _force_columns(self.force, self.reaction))
 
 
 def pilot_case(model, driver: str, values, grip: str, force, lock: str, kin: Kinematics | None = None) -> PilotResult:
@@ -223,10 +271,14 @@ def pilot_case(model, driver: str, values, grip: str, force, lock: str, kin: Kin
         name of PILOT_FORCES (lbf, converted); or a global 3-vector
     lock : the body whose tree-joint coordinate is held (a surface horn, a stop)
     """
+    preset = None
     if isinstance(force, str):
         if force not in PILOT_FORCES:
             raise ModelError("pilot force", f"unknown preset '{force}' (known: {', '.join(PILOT_FORCES)})")
-        force = PILOT_FORCES[force] * FORCE_UNITS["lbf"] / FORCE_UNITS[model.units.force]
+        preset, force = force, PILOT_FORCES[force] * FORCE_UNITS["lbf"] / FORCE_UNITS[model.units.force]
+    f = real_array(force, "pilot force")
+    if f.shape not in ((), (3,)):
+        raise ModelError("pilot force", f"must be a magnitude or a 3-vector, got shape {f.shape}")
     if grip not in model.points:
         raise ModelError("grip", f"unknown point '{grip}'")
     if lock not in model.bodies or model.bodies[lock].joint.type == "fixed":
@@ -236,7 +288,6 @@ def pilot_case(model, driver: str, values, grip: str, force, lock: str, kin: Kin
     kin, r, st = _configurations(model, driver, values, kin)
     cm = kin.cm
     p = cm.point_names.index(grip)
-    f = np.asarray(force, dtype=float)
     if f.ndim == 0:
         rate = r.V[:, p]                                   # d(grip)/d(input)
         norm = np.linalg.norm(rate, axis=1, keepdims=True)
@@ -251,7 +302,8 @@ def pilot_case(model, driver: str, values, grip: str, force, lock: str, kin: Kin
     except ModelError:
         raise ModelError("lock", f"locking '{lock}' does not hold the grip: the linkage can still move "
                          "(or sits at a dead centre)") from None
-    return PilotResult(r, lock, F, held, rods, reaction, model.units.model_dump())
+    magnitude = float(f) if f.ndim == 0 else float(np.linalg.norm(f))
+    return PilotResult(r, lock, F, held, rods, reaction, model.units.model_dump(), magnitude, preset)
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,6 +21,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, maximum_bipartite_matching
 
 from .compiled import CompiledModel, compile_model
+from .errors import ToggleError
 from .model import CONSTRAINT_EQUATIONS, JOINT_EQUATIONS, Model
 
 RANK_RTOL = 1e-8
@@ -117,13 +118,16 @@ class Structure:
     kept_rows: list = field(repr=False)
     block_index: list | None = field(default=None, repr=False)
     """Blocks as (row indices into the compiled rows, coordinate indices), solving order."""
+    dead_centres: list = field(default_factory=list)
+    """Loops singular at the design position (see :func:`dead_centres`)."""
 
     def to_dict(self) -> dict:
         return {"model": self.model_name, "table": self.table, "constraint_count": self.constraint_count,
                 "bodies": self.bodies, "coordinates": self.coordinates, "gruebler": self.gruebler,
                 "rank": self.rank, "mobility": self.mobility, "redundant": self.redundant,
                 "drivers": self.drivers, "dof_with_drivers": self.dof_with_drivers,
-                "conflicting_drivers": self.conflicting_drivers, "blocks": self.blocks}
+                "conflicting_drivers": self.conflicting_drivers, "blocks": self.blocks,
+                "dead_centres": self.dead_centres}
 
     def to_pandas(self):
         """The Table 1 rows as a DataFrame."""
@@ -155,11 +159,79 @@ class Structure:
         lines.append(f"drivers           {', '.join(self.drivers) or 'none'}")
         lines.append(f"dof with drivers  {self.dof_with_drivers}")
         if self.conflicting_drivers:
-            lines.append("drivers that conflict with the constraints: " + ", ".join(self.conflicting_drivers))
+            lines.append("drivers that conflict with the constraints: " + ", ".join(self.conflicting_drivers)
+                         + (" (from the dead centre below)" if self.dead_centres else ""))
+        lines += [dead_centre_message(d) for d in self.dead_centres]
         if self.blocks:
             lines.append("solution order (block-triangular): " + "; ".join(
                 f"[{', '.join(b['equations'])}] -> [{', '.join(b['unknowns'])}]" for b in self.blocks))
         return "\n".join(lines)
+
+
+def dead_centres(cm: CompiledModel, J: np.ndarray) -> list:
+    """The loops that are singular at the design position, with Jacobian J (m, n) there.
+
+    Where the closures and the drivers make a square system whose sparsity allows
+    a solution (a complete matching) but whose Jacobian loses rank, the rank is
+    lost by the geometry: each diagonal block of the block-triangular order whose
+    own matrix is singular is a dead centre.  A block of one rod and one coordinate
+    is singular when the rod stands normal to the path of the point it moves (its
+    transmission angle is 0 and its closed-form toggle ratio 1).  A structurally
+    over- or under-determined system (a driver on a coordinate the linkage already
+    fixes, redundant closures) is not a dead centre and gives an empty list.
+
+    Returns
+    -------
+    list of dicts: ``constraints`` and ``unknowns`` of the block; for a one-rod block
+    also ``rod``, ``point`` (the rod end the coordinate moves), ``body`` and
+    ``transmission_angle`` (deg, asin of the rod's direction against the point's path).
+    """
+    if cm.m != cm.n:
+        return []
+    order = block_order(cm.structure())
+    if order is None:
+        return []
+    X = cm.positions(np.zeros((1, cm.n)))
+    JX = cm.point_jacobian(X, cm.frames(np.zeros((1, cm.n)))[2])[0]      # (np, 3, n)
+    out = []
+    for r, cols in order:
+        scale = np.linalg.norm(J[r], axis=1).max(initial=0.0)
+        if scale == 0.0 or np.linalg.svd(J[np.ix_(r, cols)], compute_uv=False).min() > RANK_RTOL * scale:
+            continue
+        entry = {"constraints": list(dict.fromkeys(cm.rows[i].owner for i in r)),
+                 "unknowns": [cm.coordinates[c] for c in cols]}
+        if len(r) == 1 and r[0] in set(cm.rod_row.tolist()):
+            k = int(np.flatnonzero(cm.rod_row == r[0])[0])
+            j = cols[0]
+            p, q = (int(x) for x in cm.rod_points[k])
+            if not cm.ancestors[cm.point_body[p], j]:
+                p, q = q, p
+            d, w = X[0, p] - X[0, q], JX[p, :, j]
+            c = abs(d @ w) / max(np.linalg.norm(d) * np.linalg.norm(w), 1e-300)
+            b = cm.point_body[p]
+            entry |= {"rod": cm.rod_names[k], "point": cm.point_names[p], "body": cm.body_names[b],
+                      "transmission_angle": float(np.degrees(np.arcsin(min(c, 1.0))))}
+        out.append(entry)
+    return out
+
+
+def dead_centre_message(entry: dict) -> str:
+    """One line for an entry of :func:`dead_centres`."""
+    if "rod" in entry:
+        return (f"rod {entry['rod']} is at a dead centre at the design position (it stands normal to the path of "
+                f"point {entry['point']} on {entry['body']}: transmission angle {entry['transmission_angle']:.3g} "
+                f"deg, toggle ratio 1), so {entry['unknowns'][0]} is not determined there; draw the linkage away "
+                "from the dead centre")
+    return (f"the loop of {', '.join(entry['constraints'])} is singular at the design position (a dead centre): "
+            f"{', '.join(entry['unknowns'])} not determined there")
+
+
+def raise_dead_centre(st: Structure) -> None:
+    """Raise ToggleError naming the first loop at a dead centre at the design
+    position (see :func:`dead_centres`), if there is one."""
+    if st.dead_centres:
+        first = st.dead_centres[0]
+        raise ToggleError(dead_centre_message(first), constraint=first.get("rod", first["constraints"][0]), at=0.0)
 
 
 def _table(model: Model, cm: CompiledModel) -> list:
@@ -211,7 +283,8 @@ def analyse(cm: CompiledModel, model: Model | None = None) -> Structure:
         redundant=[{"equation": cm.rows[r].label, "constraint": cm.rows[r].owner} for r in dropped],
         drivers=list(cm.driver_names), dof_with_drivers=cm.n - rank - len(kept_d),
         conflicting_drivers=[cm.driver_names[list(cm.driver_row).index(r)] for r in dropped_d], blocks=blocks,
-        kept_rows=sorted(all_rows), block_index=index)
+        kept_rows=sorted(all_rows), block_index=index,
+        dead_centres=dead_centres(cm, J) if dropped or dropped_d or len(all_rows) < cm.n else [])
 
 
 def check(model: Model) -> Structure:
