@@ -1,10 +1,51 @@
-"""The HTML report without a browser: self-contained, every section present, errors reported."""
+"""The HTML report without a browser: self-contained, every section present, errors reported,
+every name from a file escaped, axis titles with units, the 3-D views fitted to the motion."""
 import re
+import tracemalloc
 from pathlib import Path
 
-from aerolink.cli import main
+import numpy as np
+import pytest
+import sympy as sp
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+import aerolink
+from aerolink import report
+from aerolink.cli import main
+from aerolink.equations import Equations
+from aerolink.errors import ModelError
+from aerolink.kinematics import Kinematics
+from aerolink.model import ModelBuilder
+from aerolink.study import StudyResult
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+PAYLOAD = "<img src=x onerror=alert(1)>"
+ESCAPED = "&lt;img src=x onerror=alert(1)&gt;"
+
+
+@pytest.fixture(scope="module")
+def seed():
+    return aerolink.load(EXAMPLES / "aileron.yaml")
+
+
+def _elevator(length_unit="mm", scale=1.0):
+    """A 4 m elevator circuit: stick below its pitch pivot, a 4000 mm push rod to an aft
+    bellcrank, a 300 mm rod to the elevator horn (a parallelogram: elevator = stick)."""
+    b = ModelBuilder("elevator circuit", units={"length": length_unit})
+    s = scale
+    b.add_revolute("stick", origin=[0, 0, 0], axis=[0, 1, 0])
+    b.add_revolute("bellcrank", origin=[4000 * s, 0, 0], axis=[0, 1, 0])
+    b.add_revolute("elevator", origin=[4300 * s, 0, 0], axis=[0, 1, 0])
+    b.add_point("S", "stick", [0, 0, -100 * s])
+    b.add_point("grip", "stick", [0, 0, 500 * s])
+    b.add_point("B1", "bellcrank", [4000 * s, 0, -100 * s])
+    b.add_point("B2", "bellcrank", [4000 * s, 0, 100 * s])
+    b.add_point("H", "elevator", [4300 * s, 0, 100 * s])
+    b.add_point("TE", "elevator", [4800 * s, 0, 0])
+    b.add_rod("push", "S", "B1")
+    b.add_rod("link", "B2", "H")
+    b.add_driver("pitch_input", {"type": "sine", "amplitude": 12, "frequency": 0.5}, coordinate="stick")
+    return b.build()
 
 
 def test_report_is_self_contained(tmp_path):
@@ -21,7 +62,8 @@ def test_report_is_self_contained(tmp_path):
 
 
 def test_report_of_a_linkage_that_toggles_says_so(tmp_path):
-    model = (EXAMPLES / "aileron.yaml").read_text().replace("amplitude: 15", "amplitude: 45")
+    model, n = re.subn(r"amplitude: [0-9.]+", "amplitude: 45", (EXAMPLES / "aileron.yaml").read_text())
+    assert n == 1
     path = tmp_path / "m.yaml"
     path.write_text(model)
     out = tmp_path / "r.html"
@@ -35,3 +77,214 @@ def test_report_bad_input(tmp_path, capsys):
     assert not list(tmp_path.iterdir())
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and all(line.startswith("aerolink: error:") for line in err)
+
+
+def test_too_many_samples_are_refused_before_anything_is_allocated(seed):
+    tracemalloc.start()
+    try:
+        with pytest.raises(ModelError, match="at most 10000 steps"):
+            report.report_html(seed, t_end=10000, dt=1e-4)          # 1e8 samples
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 5_000_000
+    with pytest.raises(ModelError, match="--t-end/--dt"):
+        report.report_html(seed, t_end=1.0001, dt=1e-4)             # one step over the limit
+    assert report.MAX_SAMPLES == 10_001
+
+
+# --- escaping: everything that comes from a file ------------------------------------------
+
+
+def _hostile_equations(monkeypatch):
+    """equations() with an extra block whose title and symbols carry the payload, as a
+    model with hostile names would give them (the names' own rules are not relied on)."""
+    import aerolink.equations as equations_module
+
+    real = equations_module.equations
+
+    def hostile(model):
+        eq = real(model)
+        s = sp.Symbol(f"X_{PAYLOAD}")
+        eq.blocks.append((f"Constraint {PAYLOAD} (rod between {PAYLOAD} and B)",
+                          [(s, sp.Symbol(PAYLOAD) ** 2 + sp.Symbol(f"{PAYLOAD}dot_2"))]))
+        eq.values[PAYLOAD] = 1.0
+        return eq
+
+    monkeypatch.setattr(equations_module, "equations", hostile)
+
+
+def test_hostile_model_name_and_names_in_equations_are_escaped(tmp_path, monkeypatch):
+    text = (EXAMPLES / "aileron.yaml").read_text()
+    text = re.sub(r"^name: .*$", f'name: "{PAYLOAD}"', text, count=1, flags=re.M)
+    path = tmp_path / "hostile.yaml"
+    path.write_text(text)
+    model = aerolink.load(path)
+    assert model.name == PAYLOAD
+    _hostile_equations(monkeypatch)
+    page = report.report_html(model, t_end=0.2, dt=0.1)
+    assert PAYLOAD not in page and "<img" not in page and "onerror=alert" not in page.replace(ESCAPED, "")
+    assert f"<title>{ESCAPED}</title>" in page and f"<h1>{ESCAPED}</h1>" in page
+    assert f"<h4>Constraint {ESCAPED} (rod between {ESCAPED} and B)</h4>" in page
+    assert f"<mi>{ESCAPED}</mi>" in page
+
+
+def test_plot_text_is_escaped():
+    """plotly.js reads titles and legend names as HTML: names reach it escaped."""
+    fig = report._lines(np.arange(3.0), {PAYLOAD: np.zeros(3)}, f"title {PAYLOAD}", PAYLOAD, "y")
+    assert fig.data[0].name == ESCAPED
+    assert fig.layout.title.text == f"title {ESCAPED}" and fig.layout.xaxis.title.text == ESCAPED
+
+
+def _study_result():
+    """A study result built by hand, with names no study file would pass: the page must
+    escape them itself.  Response r = 2 p + noise, so its regression coefficient is near 1."""
+    rng = np.random.default_rng(1)
+    p = rng.normal(size=200)
+    r = 2 * p + 0.01 * rng.normal(size=200)
+    name, param = f"max({PAYLOAD})", f"points.{PAYLOAD}.at"
+    s = {"mean": float(r.mean()), "std": float(r.std(ddof=1)), "min": float(r.min()), "max": float(r.max()),
+         "p00135": float(np.quantile(r, 0.00135)), "p99865": float(np.quantile(r, 0.99865)), "src": {param: 0.99}}
+    return StudyResult({param: p, name: r, "failed": np.zeros(200, bool)},
+                       {"samples": 200, "design": PAYLOAD, "failed": 0, "responses": {name: s}})
+
+
+def test_study_page_is_escaped_self_contained_and_has_axis_titles():
+    page = report.study_html(_study_result(), f"Study of {PAYLOAD}")
+    assert PAYLOAD not in page and "<img" not in page
+    assert f"<h1>Study of {ESCAPED}</h1>" in page
+    assert not re.search(r"<script[^>]+src=", page) and "Plotly" in page
+    assert 'id="hist0"' in page and 'id="tornado0"' in page
+    assert '"yaxis":{"title":{"text":"samples"}}' in page
+    assert '"title":{"text":"standardised regression coefficient"}' in page
+
+
+def test_model_report_has_the_study_section(seed):
+    page = report.report_html(seed, t_end=0.2, dt=0.1, study=_study_result())
+    assert "<h2>Tolerance study</h2>" in page and 'id="hist0"' in page and PAYLOAD not in page
+
+
+# --- axis titles, overlapping curves, efforts apart from forces ---------------------------
+
+
+def test_motion_axes_name_quantity_and_unit_and_equal_curves_stay_visible(seed):
+    kin = Kinematics(seed)
+    res = kin.simulate(np.linspace(0, 2, 41))
+    fig = report._coordinates_figure(res, seed, "Coordinates against time", "time [s]")
+    titles = [fig.layout[f"yaxis{i if i > 1 else ''}"].title.text for i in (1, 2, 3)]
+    assert titles == ["angle [deg]", "rate [deg/s]", "acceleration [deg/s^2]"]
+    assert fig.layout.xaxis3.title.text == "time [s]"
+    # stick and idler form a parallelogram (equal arms A-F and A1-E, EF parallel to the y axis),
+    # so their angles are equal: the idler's curve lies on the stick's
+    q = dict(zip(res.coordinates, res.q.T))
+    assert np.allclose(q["idler"], q["stick"], atol=1e-9)
+    first = {t.name: t for t in fig.data if t.showlegend}
+    assert "idler (same as stick)" in first
+    assert first["idler (same as stick)"].line.dash != first["stick"].line.dash
+
+
+def test_mixed_coordinates_in_metres_get_a_column_each():
+    model = aerolink.load(ROOT / "tests" / "models" / "haug_slider_crank.yaml")
+    res = Kinematics(model).simulate(np.linspace(0, 1, 11))
+    fig = report._coordinates_figure(res, model, "Coordinates against time", "time [s]")
+    titles = {fig.layout[k].title.text for k in fig.layout if k.startswith("yaxis")}
+    assert titles == {"angle [deg]", "rate [deg/s]", "acceleration [deg/s^2]",
+                      "position [m]", "velocity [m/s]", "acceleration [m/s^2]"}
+    slider = next(t for t in fig.data if t.name == "slider")
+    assert slider.yaxis in ("y2", "y4", "y6")               # the length column, not the angles'
+
+
+def test_efforts_and_rod_forces_on_separate_axes():
+    from aerolink.statics import loads
+
+    model = aerolink.load(EXAMPLES / "flap.yaml")           # a rod driver: its effort is a force
+    ld = loads(model, "stroke", np.linspace(0, 50, 11))
+    fig = report._loads_figure(ld, model, "stroke")
+    axes = {t.name: t.yaxis for t in fig.data}
+    assert axes["effort stroke"] == "y" and {axes["force actuator"], axes["force push_rod"]} == {"y2"}
+    assert fig.layout.yaxis.title.text == "driver force [N]"
+    assert fig.layout.yaxis2.title.text == "rod force, tension + [N]"
+    assert fig.layout.xaxis2.title.text == "stroke [mm]"
+    seed = aerolink.load(EXAMPLES / "aileron.yaml")
+    fig = report._loads_figure(loads(seed, "roll_input", np.linspace(-10, 10, 5)), seed, "roll_input")
+    assert fig.layout.yaxis.title.text == "driver torque [N*mm]"
+    assert fig.layout.xaxis2.title.text == "roll_input [deg]"
+
+
+# --- the 3-D views ----------------------------------------------------------------------
+
+
+def _extent(model, times):
+    """Extent of every point over every sample (an independent simulation), and of the
+    joint origins of bodies hinged on the ground (fixed)."""
+    res = aerolink.simulate(model, times)
+    pts = res.X.reshape(-1, 3)
+    fixed = [b.joint.origin for b in model.bodies.values() if b.joint.parent == model.ground and b.joint.origin]
+    pts = np.concatenate([pts, np.asarray(fixed, float).reshape(-1, 3)])
+    return pts.min(axis=0), pts.max(axis=0), res
+
+
+def _views(fig):
+    menu = next(m for m in fig.layout.updatemenus if m.type == "dropdown")
+    return {b.label: b.args[0] for b in menu.buttons}
+
+
+def _ranges(view):
+    lo = np.array([view[f"scene.{a}axis.range"][0] for a in "xyz"])
+    hi = np.array([view[f"scene.{a}axis.range"][1] for a in "xyz"])
+    return lo, hi
+
+
+@pytest.mark.parametrize("which", ["seed", "elevator"])
+def test_3d_ranges_hold_the_whole_motion_at_equal_scales(seed, which):
+    model = seed if which == "seed" else _elevator()
+    times = np.linspace(0, 2, 101)
+    lo, hi, res = _extent(model, times)
+    kin = Kinematics(model)
+    fig = report._linkage_figure(kin, kin.simulate(times))
+    views = _views(fig)
+    whole = views["whole linkage"]
+    rlo, rhi = _ranges(whole)
+    size = (hi - lo).max()
+    assert np.all(rlo <= lo) and np.all(rhi >= hi)                         # nothing cut off
+    assert np.all(rlo >= lo - 0.11 * size) and np.all(rhi <= hi + 0.11 * size)   # and not lost in space
+    # the layout starts at this view
+    assert list(fig.layout.scene.xaxis.range) == whole["scene.xaxis.range"]
+    # equal scales: the box's aspect ratio is proportional to its ranges
+    ratio = np.array([whole["scene.aspectratio"][a] for a in "xyz"])
+    assert np.allclose(ratio / ratio.max(), (rhi - rlo) / (rhi - rlo).max())
+    if which == "elevator":
+        assert rhi[0] >= 4800 and rlo[0] <= 0                # stick to the elevator's trailing edge
+        # the close-up of the aft rod: bellcrank and elevator only, 300 mm apart, not the 4 m circuit
+        clo, chi = _ranges(views["loop link"])
+        assert chi[0] - clo[0] < 0.3 * (rhi[0] - rlo[0]) and clo[0] > 3000
+    else:
+        assert res.point("TE_r")[:, 1].max() <= rhi[1] and res.point("TE_l")[:, 1].min() >= rlo[1]
+
+
+def test_plan_view_looks_down_up_and_every_loop_has_a_close_up(seed):
+    kin = Kinematics(seed)
+    times = np.linspace(0, 2, 101)
+    views = _views(report._linkage_figure(kin, kin.simulate(times)))
+    assert set(views) == {"whole linkage", "plan view"} | {f"loop {c}" for c in seed.constraints}
+    eye = views["plan view"]["scene.camera"]["eye"]
+    eye = np.array([eye[a] for a in "xyz"])
+    assert np.allclose(eye / np.linalg.norm(eye), seed.up)
+    # the close-up of CD holds the right bellcrank and aileron over the motion, and is small
+    res = aerolink.simulate(seed, times)
+    pts = np.concatenate([res.point(p) for p in ("B", "C", "D", "TE_r")]
+                         + [np.array([seed.bodies[b].joint.origin]) for b in ("bellcrank_r", "aileron_r")])
+    clo, chi = _ranges(views["loop CD"])
+    assert np.all(clo <= pts.min(axis=0)) and np.all(chi >= pts.max(axis=0))
+    assert (chi - clo).max() < 0.3 * 5160                   # the span tip to tip is 5160 mm
+
+
+def test_loop_bodies_of_the_seed(seed):
+    loops = {k: set(v) for k, v in report.loop_bodies(seed).items()}
+    assert loops == {"EF": {"stick", "idler"}, "AB": {"stick", "bellcrank_r"}, "CD": {"bellcrank_r", "aileron_r"},
+                     "A1B1": {"idler", "bellcrank_l"}, "C1D1": {"bellcrank_l", "aileron_l"}}
+
+
+def test_equations_object_escapes_without_a_model():
+    eq = Equations("x", blocks=[(PAYLOAD, [(sp.Symbol(PAYLOAD), sp.Symbol("a"))])])
+    assert PAYLOAD not in eq.mathml() and ESCAPED in eq.mathml()

@@ -13,12 +13,89 @@ eq. 13, M_alpha written where its derivative is meant, put right).
 """
 from __future__ import annotations
 
+import html
 from dataclasses import dataclass, field
 
 import numpy as np
 import sympy as sp
+from sympy.printing.conventions import split_super_sub
+from sympy.printing.mathml import MathMLPresentationPrinter
+from sympy.printing.pretty.pretty_symbology import greek_unicode
 
 _GREEK = {0: "gamma", 1: "beta", 2: "alpha"}
+
+_ACCENTS = (("ddot", "\u00a8"), ("dot", "\u02d9"))
+"""Name suffixes printed as accents over the rest of the name, as SymPy's LaTeX
+printer does (gammadot -> a dot over gamma); the longer suffix first."""
+
+
+def _vector(*names):
+    """A column of symbols, one per name: names come from the model file, so they are
+    never parsed as sympy.symbols would (spaces, commas and colons are not separators)."""
+    return sp.Matrix([sp.Symbol(n) for n in names])
+
+
+class _MathML(MathMLPresentationPrinter):
+    """SymPy's presentation MathML, with symbol names escaped and dot accents.
+
+    SymPy writes the text of its <mi> elements raw (so that it can emit entities),
+    so a name from a model file such as ``<img src=x onerror=...>`` would reach the
+    page as markup; here each part of a name is escaped.  ``gammadot_2`` prints as a
+    dotted gamma with subscript 2 (<mover> with an accent), as in LaTeX.
+    """
+
+    def _print_Symbol(self, sym, style="plain"):
+        name, supers, subs = split_super_sub(sym.name)
+        accent = None
+        for suffix, mark in _ACCENTS:
+            if name.endswith(suffix) and len(name) > len(suffix):
+                name, accent = name[:-len(suffix)], mark
+                break
+        base = self._mi(name)
+        if accent is not None:
+            over = self.dom.createElement("mover")
+            over.setAttribute("accent", "true")
+            mo = self.dom.createElement("mo")
+            mo.appendChild(self.dom.createTextNode(accent))
+            over.appendChild(base)
+            over.appendChild(mo)
+            base = over
+        tag = {(False, False): None, (True, False): "msub", (False, True): "msup", (True, True): "msubsup"}[
+            (bool(subs), bool(supers))]
+        if tag is None:
+            x = base
+        else:
+            x = self.dom.createElement(tag)
+            x.appendChild(base)
+            for part in (subs, supers):
+                if part:
+                    x.appendChild(self._join(part))
+        if style == "bold":
+            x.setAttribute("mathvariant", "bold")
+        return x
+
+    def _mi(self, text: str):
+        mi = self.dom.createElement("mi")
+        mi.appendChild(self.dom.createTextNode(html.escape(greek_unicode.get(text, text), quote=False)))
+        return mi
+
+    def _join(self, items):
+        if len(items) == 1:
+            return self._mi(items[0])
+        row = self.dom.createElement("mrow")
+        for i, item in enumerate(items):
+            if i:
+                mo = self.dom.createElement("mo")
+                mo.appendChild(self.dom.createTextNode(" "))
+                row.appendChild(mo)
+            row.appendChild(self._mi(item))
+        return row
+
+
+def mathml(expr) -> str:
+    """Presentation MathML of a SymPy expression (without the <math> element), every
+    symbol name escaped; see :class:`_MathML`."""
+    return _MathML().doprint(expr)
 
 
 def _number(x: float):
@@ -61,12 +138,13 @@ class Equations:
         return "\n".join(lines)
 
     def mathml(self) -> str:
-        """HTML with one <math> element per equation (browsers render MathML natively)."""
+        """HTML with one <math> element per equation (browsers render MathML natively);
+        titles and symbol names, which carry names from the model file, are escaped."""
         out = []
         for title, eqs in self.blocks:
-            out.append(f"<h4>{title}</h4>")
+            out.append(f"<h4>{html.escape(title)}</h4>")
             for lhs, rhs in eqs:
-                body = sp.mathml(sp.Eq(lhs, rhs, evaluate=False), printer="presentation")
+                body = mathml(sp.Eq(lhs, rhs, evaluate=False))
                 out.append(f'<math display="block" xmlns="http://www.w3.org/1998/Math/MathML">{body}</math>')
         return "\n".join(out)
 
@@ -94,7 +172,7 @@ def equations(model) -> Equations:
         accel[b] = sp.Symbol(f"{base}ddot_{number[b]}")
         func[b] = sp.Function(sym.name)(t)
         o = sp.Matrix([_number(x) for x in (j.origin or (0.0, 0.0, 0.0))])
-        Op = sp.Matrix(sp.symbols(f"X_O{number[b]} Y_O{number[b]} Z_O{number[b]}"))
+        Op = _vector(*(f"{c}_O{number[b]}" for c in "XYZ"))
         eq.values |= {str(s): float(v) for s, v in zip(Op, o)}
         if j.type == "revolute":
             rot[b] = _rotation(u, sym)
@@ -142,7 +220,7 @@ def equations(model) -> Equations:
         body = b
         while model.bodies[body].joint.type == "fixed" and model.bodies[body].joint.parent != model.ground:
             body = model.bodies[body].joint.parent
-        local = sp.Matrix(sp.symbols(f"X_{name}^({number[b]}) Y_{name}^({number[b]}) Z_{name}^({number[b]})"))
+        local = _vector(*(f"{c}_{name}^({number[b]})" for c in "XYZ"))
         eq.values |= {str(s): float(v) for s, v in zip(local, np.asarray(pt.at) - o)}
         return origin[b] + glob[b] * local, local
 
@@ -150,7 +228,7 @@ def equations(model) -> Equations:
         P, Q = c.between
         XP, _ = point(P)
         XQ, _ = point(Q)
-        sym = {n: sp.Matrix(sp.symbols(f"X_{n} Y_{n} Z_{n}")) for n in (P, Q)}
+        sym = {n: _vector(*(f"{c}_{n}" for c in "XYZ")) for n in (P, Q)}
         rows = []
         if c.type == "rod":
             L = sp.Symbol(name)
@@ -160,8 +238,8 @@ def equations(model) -> Equations:
         for n, X in ((P, XP), (Q, XQ)):
             rows.append((sym[n], X))
             Xt = to_time(X)
-            rows.append((sp.Matrix(sp.symbols(f"Xdot_{n} Ydot_{n} Zdot_{n}")), from_time(sp.diff(Xt, t))))
-            rows.append((sp.Matrix(sp.symbols(f"Xddot_{n} Yddot_{n} Zddot_{n}")),
+            rows.append((_vector(*(f"{c}dot_{n}" for c in "XYZ")), from_time(sp.diff(Xt, t))))
+            rows.append((_vector(*(f"{c}ddot_{n}" for c in "XYZ")),
                          from_time(sp.diff(Xt, t, 2))))
         kind = {"rod": "SS rod", "spherical": "spherical joint", "revolute": "revolute joint"}[c.type]
         eq.blocks.append((f"Constraint {name} ({kind} between {P} and {Q}), positions, velocities, accelerations",
