@@ -85,3 +85,57 @@ def test_cli_equations(capsys):
     assert r"\cos{\left(\gamma_{2} \right)}" in out and r"\dot{M}_{41}" in out
     assert main(["equations", str(SEED), "--text"]) == 0
     assert "Mdot_41" in capsys.readouterr().out
+
+
+def _xml(fragment):
+    """The MathML parsed by an XML parser (character references as the browser reads
+    them; HTML's named operator entities such as &InvisibleTimes; dropped)."""
+    import re
+    import xml.etree.ElementTree as ET
+
+    fragment = re.sub(r"&(?!amp;|lt;|gt;|quot;|apos;|#)\w+;", "", fragment).replace(' xmlns="', ' data-ns="')
+    return ET.fromstring("<root>" + fragment + "</root>")
+
+
+def test_mathml_escapes_names_that_sympy_writes_raw():
+    """SymPy's MathML printer writes symbol names into <mi> unescaped; ours must not."""
+    payload = "<img src=x onerror=alert(1)>"
+    assert f"<mi>{payload}</mi>" in sp.mathml(sp.Symbol(payload), printer="presentation")   # sympy itself
+    from aerolink.equations import Equations, mathml
+
+    out = mathml(sp.Symbol(payload) + sp.Symbol(f"X_{payload}&"))
+    assert "<img" not in out
+    texts = [e.text for e in _xml(out).iter("mi")]
+    assert payload in texts and f"{payload}&" in texts            # read back: the names as written
+    eq = Equations("m", blocks=[(f"Constraint {payload}", [(sp.Symbol("a"), sp.Symbol("b"))])])
+    html = eq.mathml()
+    assert "<img" not in html and _xml(html).find("h4").text == f"Constraint {payload}"
+
+
+def test_time_derivatives_are_dotted_in_mathml_and_latex_and_plain_in_text(eqs):
+    html = eqs.mathml()
+    assert "gammadot" not in html and "Mdot" not in html and "ddot" not in html
+    root = _xml(html)
+    dotted = {}
+    for sub in root.iter("msub"):
+        base, index = list(sub)
+        if base.tag == "mover":
+            letter, accent = list(base)
+            assert base.get("accent") == "true"
+            dotted.setdefault((letter.text, index.text), set()).add(accent.text)
+    assert dotted[("\u03b3", "2")] == {"\u02d9", "\u00a8"}       # gamma dot 2 and gamma double dot 2
+    assert dotted[("M", "21")] == {"\u02d9", "\u00a8"}
+    assert dotted[("\u03b1", "4")] == {"\u02d9", "\u00a8"}
+    latex = eqs.latex()
+    assert r"\dot{\gamma}_{2}" in latex and r"\ddot{\gamma}_{2}" in latex and r"\dot{M}_{21}" in latex
+    text = eqs.text()
+    assert "gammadot_2" in text and "Mddot_21" in text and "\\" not in text
+    assert "gammadot_2 = d(gamma_2)/dt" in text.splitlines()[0]          # the suffixes explained
+
+
+def test_point_names_are_not_parsed_as_symbol_lists():
+    """A name with a colon or a comma is one symbol, not a sympy.symbols range or list."""
+    from aerolink.equations import _vector
+
+    v = _vector("X_a:3", "Y_b,c", "Z_d e")
+    assert v.shape == (3, 1) and [str(s) for s in v] == ["X_a:3", "Y_b,c", "Z_d e"]

@@ -131,7 +131,9 @@ class Equations:
         return "\n".join(lines)
 
     def text(self) -> str:
-        lines = []
+        """Plain text (SymPy's str): a ``dot`` / ``ddot`` suffix is the first / second time
+        derivative (``gammadot_2``), as the dots are in ``latex()`` and ``mathml()``."""
+        lines = ["(suffix dot: first time derivative, ddot: second; gammadot_2 = d(gamma_2)/dt)"]
         for title, eqs in self.blocks:
             lines.append(f"== {title}")
             lines += [f"{sp.sstr(lhs)} = {sp.sstr(rhs)}" for lhs, rhs in eqs]
