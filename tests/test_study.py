@@ -63,16 +63,152 @@ def test_failed_samples_are_counted_and_kept():
     assert len(res.table["q:aileron_r@10"]) == 60
 
 
-@pytest.mark.parametrize("patch, location", [
-    ({"parameters": {"points.ZZ.at": {"tolerance": 1}}}, "parameters.points.ZZ.at"),
-    ({"responses": ["q:aileron_r@3.3"]}, "responses.q:aileron_r@3.3"),
-    ({"responses": ["q:nobody@0"]}, "responses.q:nobody@0"),
+def _line(text: str, needle: str) -> int:
+    """1-based line of the first line of text holding needle (found here, not by aerolink)."""
+    return next(i for i, line in enumerate(text.splitlines(), 1) if needle in line)
+
+
+@pytest.mark.parametrize("responses, samples", [(["q:aileron_r@10", "max(toggle:CD)"], 400),
+                                                (["max(force:CD)"], 60)])
+def test_samples_that_make_no_model_count_as_failed(responses, samples):
+    """CD uniform within +-1400 mm of its 652.9 mm: a quarter of the samples have a length of zero
+    or less, which makes no model; they are failed, not the end of the study.  The others fail
+    exactly when some travel position cannot meet the length: C moves as in the nominal sweep
+    (nothing before CD changes), and the distance from C to the circle D turns on ranges over
+    base -+ sqrt(a^2 + b^2) (the RSSR terms of refgeom).  Some negative lengths lie inside that
+    window in size: a kernel that lost the sign would assemble them."""
+    from refgeom import rssr_terms
+
+    m = al.load(SEED)
+    study = dict(STUDY, samples=samples, responses=responses,
+                 parameters={"constraints.CD.length": {"tolerance": 1400.0, "distribution": "uniform"}})
+    res = run_study(m, StudyFile.model_validate(study))
+    L = m.rod_length("CD") + res.table["constraints.CD.length"]
+    C = al.sweep(m, "roll_input", np.linspace(-10, 10, 21), method="newton").point("C")
+    j = m.bodies["aileron_r"].joint
+    a, b, base = np.array([rssr_terms(j.origin, j.axis, m.points["D"].at, c) for c in C]).T
+    meets = np.all((L[:, None] ** 2 >= base - np.hypot(a, b)) & (L[:, None] ** 2 <= base + np.hypot(a, b)), axis=1)
+    expected = (L <= 0) | ~meets
+    assert (L <= 0).any() and meets.any() and ((L <= 0) & meets).any()
+    assert np.array_equal(res.table["failed"], expected) and res.summary["failed"] == expected.sum()
+    for name in responses:
+        assert np.isnan(res.table[name][expected]).all() and np.isfinite(res.table[name][~expected]).all()
+
+
+def _builds(model, draws, i) -> bool:
+    """Whether sample i of draws makes a model: the variant built here and validated."""
+    d = model.to_dict()
+    for rod, c in d["constraints"].items():
+        if c["type"] == "rod":
+            c["length"] = model.rod_length(rod)
+    for kind, name, value in draws:
+        v = value[i].tolist()
+        if kind == "point":
+            d["points"][name]["at"] = v
+        elif kind == "length":
+            d["constraints"][name]["length"] = v
+        else:
+            d["bodies"][name]["joint"]["axis"] = v
+    try:
+        al.model_from_dict(d)
+    except al.ModelError:
+        return False
+    return True
+
+
+def test_the_failed_samples_are_those_that_make_no_model():
+    """Hand-made samples, each breaking one rule of the model (or none), flagged as the model
+    validation of each variant says: lengths of zero or less, non-finite values, a size that
+    overflows, a zero axis, the trailing edge on the hinge axis or moving horizontally, and the
+    two points of a revolute closure apart."""
+    from aerolink.study import _invalid
+
+    m = al.load(SEED)
+    n = 12
+    good_axis, good_te = np.array(m.bodies["aileron_r"].joint.axis), np.array(m.points["TE_r"].at)
+    axis, te = np.tile(good_axis, (n, 1)), np.tile(good_te, (n, 1))
+    length, c = np.full(n, 600.0), np.tile(np.array(m.points["C"].at), (n, 1))
+    length[1], length[2], length[3] = 0.0, -600.0, np.inf
+    c[4] = [1e200, 0, 0]                          # finite, but the model's size overflows
+    c[5] = [np.nan, 0, 0]
+    c[6] = [1e10, -1e10, 5]                       # far, and valid
+    axis[7], axis[8], axis[9] = [0, 0, 0], [1, 0, 0], [0, 0, 1]   # zero; TE on the hinge; TE moving horizontally
+    te[10] = [600, 2580, 5]                       # the lever from the hinge is vertical: TE moves horizontally
+    te[11] = [600, 2590, 0]                       # on the hinge axis
+    draws = [("length", "CD", length), ("point", "C", c), ("axis", "aileron_r", axis), ("point", "TE_r", te)]
+    expected = np.array([not _builds(m, draws, i) for i in range(n)])
+    assert expected.tolist() == [False] + [True] * 5 + [False] + [True] * 5     # each rule bites
+    assert np.array_equal(_invalid(m, draws), expected)
+    bricard = al.load(SEED.parent / "iftomm" / "a04_bricard.yaml")
+    p5 = np.array([[0, 0, 1], [0, 0, 1 + 1e-3], [0, 0, 1 + 1e-12]], dtype=float)
+    draws = [("point", "P5", p5)]
+    expected = np.array([not _builds(bricard, draws, i) for i in range(3)])
+    assert expected.tolist() == [False, True, False]
+    assert np.array_equal(_invalid(bricard, draws), expected)
+
+
+@pytest.mark.parametrize("patch, location, needle", [
+    ({"parameters": {"points.ZZ.at": {"tolerance": 1}}}, "parameters.points.ZZ.at", "points.ZZ.at"),
+    ({"responses": ["q:aileron_r@3.3"]}, "responses.q:aileron_r@3.3", "q:aileron_r@3.3"),
+    ({"responses": ["q:nobody@0"]}, "responses.q:nobody@0", "q:nobody@0"),
+    ({"responses": ["q:aileron_r@1.2.3"]}, "responses.q:aileron_r@1.2.3", "1.2.3"),
+    ({"travel": STUDY["travel"] | {"driver": "nobody"}}, "travel.driver", "driver: nobody"),
+    ({"parameters": {"points.C.at": {"levels": [0, 1]}}, "samples": None}, "parameters.points.C.at.levels",
+     "levels:"),
+    ({"seed": -1}, "seed", "seed:"),
+    ({"seed": True}, "seed", "seed:"),
+    ({"seed": 2.0}, "seed", "seed:"),
+    ({"samples": 10 ** 9}, "samples", "samples:"),
+    ({"travel": STUDY["travel"] | {"steps": 10 ** 10}}, "travel.steps", "steps:"),
+    ({"design": "sobol", "samples": 2 ** 21}, "samples", "samples:"),        # 2^21 (6 + 2) rows
+    ({"design": "nope"}, "design", "design:"),
 ])
-def test_cli_study_bad_input(tmp_path, capsys, patch, location):
+def test_cli_study_bad_input(tmp_path, capsys, patch, location, needle):
+    """One line naming the file, the line of the entry (found in the text here) and the entry,
+    for problems of the file itself and for those found against the model."""
     p = tmp_path / "s.yaml"
-    p.write_text(yaml.safe_dump(STUDY | patch))
+    text = yaml.safe_dump({k: v for k, v in (STUDY | patch).items() if v is not None}, width=1000)
+    p.write_text(text)
     assert main(["study", str(SEED), str(p), "-o", str(tmp_path / "o.parquet")]) == 2
-    assert location in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"{p}:{_line(text, needle)}: {location}: " in err and err.count("\n") == 1, err
+    assert not (tmp_path / "o.parquet").exists()
+
+
+@pytest.mark.parametrize("study, message", [
+    (STUDY | {"samples": 10 ** 9}, "samples: must be from 2 to 10,000,000 samples per study (got 1000000000)"),
+    # ten parameters of ten levels each: 10^10 rows, counted without overflow
+    ({"travel": STUDY["travel"], "responses": ["q:aileron_r@10"],
+      "parameters": {f"points.{p}.at": {"levels": [[i, 0, 0] for i in range(10)]}
+                       for p in ("A", "B", "C", "D", "E", "F", "A1", "B1", "C1", "D1")}},
+     "parameters: a full factorial of these levels has 10,000,000,000 samples; at most 10,000,000"),
+    # 2^65 rows: beyond int64, were the level counts multiplied in numpy
+    ({"travel": STUDY["travel"], "responses": ["q:aileron_r@10"],
+      "parameters": {f"constraints.{r}.length": {"levels": list(range(2 ** 13))}
+                       for r in ("AB", "CD", "EF", "A1B1", "C1D1")}},
+     f"has {2 ** 65:,} samples"),
+    (STUDY | {"samples": 10 ** 7, "responses": [f"q:aileron_r@{v}" for v in range(-10, 11)]},
+     "samples: 10,000,000 samples x 27 columns (parameters and responses) make 270,000,000 table entries; "
+     "at most 200,000,000"),
+])
+def test_sizes_beyond_the_limits_are_refused_before_allocating(study, message):
+    """The limits are checked on the file alone: validation allocates next to nothing (a bound on
+    memory, measured with tracemalloc, which numpy reports to)."""
+    import tracemalloc
+
+    from pydantic import ValidationError
+
+    from aerolink.model import error_from_validation
+
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValidationError) as e:
+            StudyFile.model_validate(study)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert message in str(error_from_validation(e.value))
+    assert peak < 50e6           # bytes
 
 
 def test_cli_study_writes_parquet_and_summary(tmp_path):
@@ -103,7 +239,11 @@ def test_dask_cluster_gives_the_same_samples(tmp_path):
 
     pytest.importorskip("distributed")
     p = tmp_path / "s.yaml"
-    p.write_text(yaml.safe_dump(STUDY | {"samples": 2500}))       # three chunks
+    from aerolink.study import STUDY_CHUNK_ROWS
+
+    steps = 101
+    assert 2500 > 2 * (STUDY_CHUNK_ROWS // steps)                      # three chunks
+    p.write_text(yaml.safe_dump(STUDY | {"samples": 2500, "travel": STUDY["travel"] | {"steps": steps}}))
     assert main(["study", str(SEED), str(p), "-o", str(tmp_path / "serial.parquet")]) == 0
     assert main(["study", str(SEED), str(p), "-o", str(tmp_path / "dask.parquet"), "--workers", "2"]) == 0
     a, b = pd.read_parquet(tmp_path / "serial.parquet"), pd.read_parquet(tmp_path / "dask.parquet")

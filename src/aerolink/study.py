@@ -31,23 +31,55 @@ hole moves the hole, not the rod).  A response is a sweep column (``q:``,
 ``deflection:``; each sample is then solved as a model of its own, about 5 ms a
 sample), at one driver value (``@15``, which must lie on the travel grid) or as
 its ``min(...)``/``max(...)`` over the travel.  Samples whose linkage cannot
-assemble anywhere on the travel are counted as failed and kept (NaN
-responses), never dropped.
+assemble anywhere on the travel, or that make no valid model (a rod length
+of zero or less, a point that must meet another moved off it, ...: what
+:func:`aerolink.model_from_dict` would refuse), are counted as failed and
+kept (NaN responses), never dropped.
+
+Sizes are bounded so that a study fits the 24 GB machine it is planned for,
+and a file beyond them is refused before anything is allocated: at most
+:data:`MAX_SAMPLES` evaluated samples (a full factorial's product of level
+counts, a Sobol design's n (d + 2) rows), :data:`MAX_CELLS` table entries
+(samples x (parameter columns + responses)) and :data:`MAX_STEPS` travel
+steps.  The run time is about 7 us per sample and travel step on the closed
+form (plus some 5 ms a sample with responses from the loads).
 """
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
+from typing import Annotated
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import BeforeValidator, Field, PrivateAttr, field_validator, model_validator
 
 from ._schema import Name, Num, Strict
 from .errors import ModelError
 from .kinematics import Kinematics
 
-CHUNK = 1000
-"""Samples per batched kernel call (each evaluates the whole travel)."""
+MAX_SAMPLES = 10_000_000
+"""Evaluated samples per study (random, lhs and factorial rows; n (d + 2) for sobol):
+their offsets, varied values and responses take a few GB at this size."""
+MAX_CELLS = 200_000_000
+"""Table entries per study, samples x (parameter columns + responses): 1.6 GB a copy,
+and the summary holds a few copies at once."""
+MAX_STEPS = 100_000
+"""Travel steps of a study (or an optimisation): the batched kernel then takes one
+sample per call (see :data:`STUDY_CHUNK_ROWS`)."""
+STUDY_CHUNK_ROWS = 100_000
+"""Sample x travel-step rows per batched kernel call: a chunk holds
+max(1, STUDY_CHUNK_ROWS // steps) samples, so that a call's arrays stay a few hundred MB."""
+
+
+def _count(v):
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ValueError(f"must be a whole number, got {v!r}")
+    return v
+
+
+Count = Annotated[int, BeforeValidator(_count)]
+"""A whole number in a study or optimisation file (not a bool, not 3.0)."""
 
 
 class Parameter(Strict):
@@ -72,46 +104,100 @@ class Parameter(Strict):
 
 
 class Travel(Strict):
+    """The driver's travel: ``steps`` values from ``from`` to ``to`` (its model unit),
+    2 to :data:`MAX_STEPS` steps."""
+
     driver: Name
     from_: Num = Field(alias="from")
     to: Num
-    steps: int = Field(ge=2)
+    steps: Count
+
+    @field_validator("steps")
+    @classmethod
+    def _steps(cls, v):
+        if not 2 <= v <= MAX_STEPS:
+            raise ValueError(f"must be from 2 to {MAX_STEPS:,} travel steps (got {v})")
+        return v
+
+    def grid(self) -> np.ndarray:
+        """The driver values, (steps,) array."""
+        return np.linspace(self.from_, self.to, self.steps)
 
 
 DESIGNS = ("random", "lhs", "sobol", "factorial")
 
+_WIDTH = {"points": 3, "constraints": 1, "bodies": 2}
+"""Table columns of a parameter by the first part of its path (x, y, z of a point; a
+rod's length; two tilts of an axis); a path of no known kind is refused later."""
+
 
 class StudyFile(Strict):
-    samples: int | None = Field(None, ge=2)
-    seed: int = 0
+    """A study file (see the module docstring); sizes within :data:`MAX_SAMPLES`,
+    :data:`MAX_CELLS` and :data:`MAX_STEPS`."""
+
+    samples: Count | None = None
+    seed: Count = 0
     design: str | None = None
     travel: Travel
     parameters: dict[str, Parameter] = Field(min_length=1)
     responses: list[str] = Field(min_length=1)
+    _source: str | None = PrivateAttr(None)
+    """The file it was read from (:func:`load_study`), for the line of a later error."""
+
+    @field_validator("samples")
+    @classmethod
+    def _samples(cls, v):
+        if v is not None and not 2 <= v <= MAX_SAMPLES:
+            raise ValueError(f"must be from 2 to {MAX_SAMPLES:,} samples per study (got {v})")
+        return v
+
+    @field_validator("seed")
+    @classmethod
+    def _seed(cls, v):
+        if v < 0:
+            raise ValueError(f"must be a non-negative whole number (got {v})")
+        return v
 
     @model_validator(mode="after")
     def _design(self):
         levels = [p.levels is not None for p in self.parameters.values()]
         design = self.design or ("factorial" if all(levels) else "random")
         if design not in DESIGNS:
-            raise ValueError(f"design: unknown design {design!r} (expected random, lhs, sobol or factorial)")
+            raise ModelError("design", f"unknown design {design!r} (expected random, lhs, sobol or factorial)")
         if design == "factorial":
             if not all(levels):
-                raise ValueError("design: a factorial design needs 'levels' on every parameter")
-            n = int(np.prod([len(p.levels) for p in self.parameters.values()]))
+                raise ModelError("design", "a factorial design needs 'levels' on every parameter")
+            n = math.prod(len(p.levels) for p in self.parameters.values())      # Python ints: no overflow
+            if n > MAX_SAMPLES:
+                raise ModelError("parameters", f"a full factorial of these levels has {n:,} samples; at most "
+                                 f"{MAX_SAMPLES:,} samples per study")
             if self.samples is not None and self.samples != n:
-                raise ValueError(f"samples: a full factorial of these levels has {n} samples, not {self.samples}; "
+                raise ModelError("samples", f"a full factorial of these levels has {n} samples, not {self.samples}; "
                                  "leave 'samples' out")
+            rows, where = n, "parameters"
         else:
             if any(levels):
-                raise ValueError(f"parameters: 'levels' make a factorial design; a {design} design needs a "
+                raise ModelError("parameters", f"'levels' make a factorial design; a {design} design needs a "
                                  "'tolerance' on every parameter")
             if self.samples is None:
-                raise ValueError(f"samples: a {design} design needs 'samples'")
-            if design == "sobol" and self.samples & (self.samples - 1):
-                raise ValueError(f"samples: a sobol design needs a power of 2 of 'samples', got {self.samples}")
+                raise ModelError("samples", f"a {design} design needs 'samples'")
+            rows, where = self.samples, "samples"
+            if design == "sobol":
+                if self.samples & (self.samples - 1):
+                    raise ModelError("samples", f"a sobol design needs a power of 2 of 'samples', got {self.samples}")
+                rows = self.samples * (self._columns() + 2)
+                if rows > MAX_SAMPLES:
+                    raise ModelError("samples", f"a sobol design of {self.samples} samples over {self._columns()} "
+                                     f"parameter columns evaluates {rows:,} samples; at most {MAX_SAMPLES:,} per study")
+        cells = rows * (self._columns() + len(self.responses))
+        if cells > MAX_CELLS:
+            raise ModelError(where, f"{rows:,} samples x {self._columns() + len(self.responses)} columns (parameters "
+                             f"and responses) make {cells:,} table entries; at most {MAX_CELLS:,} per study")
         object.__setattr__(self, "design", design)
         return self
+
+    def _columns(self) -> int:
+        return sum(_WIDTH.get(path.split(".")[0], 1) for path in self.parameters)
 
 
 @dataclass
@@ -130,10 +216,58 @@ class StudyResult:
 _RESPONSE = re.compile(r"^(?:(min|max)\((.+)\)|(.+)@(-?[0-9.eE+-]+))$")
 
 
+def parse_response(text: str) -> tuple:
+    """(how, column, driver value) of a response: ("at", col, value) for ``col@value``,
+    ("min" or "max", col, None) for ``min(col)``; (None, None, None) when the text is
+    neither (or its value is not a finite number)."""
+    m = _RESPONSE.match(text.replace(" ", ""))
+    if m is None:
+        return None, None, None
+    if m.group(1):
+        return m.group(1), m.group(2), None
+    try:
+        at = float(m.group(4))
+    except ValueError:
+        return None, None, None
+    return ("at", m.group(3), at) if math.isfinite(at) else (None, None, None)
+
+
 def load_study(path) -> StudyFile:
+    """Read a study file; ModelError with the file (and line) for every problem,
+    also for those found later against the model (:func:`run_study`)."""
     from .yamlio import load_validated
 
-    return load_validated(path, StudyFile)
+    study = load_validated(path, StudyFile)
+    study._source = str(path)
+    return study
+
+
+def _source_line(path: str | None, location: str) -> str | None:
+    """``path:line`` of the entry at a dotted location in a YAML file (``path`` alone
+    when the entry is not found, None without a path).  Keys may hold dots
+    (``parameters.points.C.at``); a list item is named by its index or its text
+    (``responses.q:aileron_r@15``)."""
+    import yaml
+
+    if path is None:
+        return None
+    try:
+        with open(path, encoding="utf-8") as f:
+            node = yaml.compose(f, Loader=yaml.SafeLoader)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return str(path)
+    line, rest = None, location
+    while node is not None and rest:
+        items = (((str(k.value), k, v) for k, v in node.value) if isinstance(node, yaml.MappingNode) else
+                 ((key, v, v) for i, v in enumerate(node.value)
+                  for key in {str(i), str(getattr(v, "value", ""))}) if isinstance(node, yaml.SequenceNode) else ())
+        best = max(((key, k, v) for key, k, v in items if rest == key or rest.startswith(key + ".")),
+                   key=lambda kv: len(kv[0]), default=None)
+        if best is None:
+            break
+        key, k, node = best
+        line, rest = k.start_mark.line + 1, rest[len(key) + 1:]
+    return f"{path}:{line}" if line else str(path)
 
 
 def _transmission(kin, r, rod: str, kw) -> np.ndarray:
@@ -159,27 +293,76 @@ LOADS = ("effort:", "force:", "reaction:", "hinge_moment:", "deflection:")
 model of its own and solved by :func:`aerolink.statics.loads` (about 5 ms a sample)."""
 
 
-def _sample_models(model, draws):
-    """Each sample of draws as a model of its own, rods at their nominal lengths."""
-    import copy
-
-    from .model import model_from_dict
-
+def _base_dict(model) -> dict:
+    """The model as plain data with every rod length and spring free length explicit
+    (their nominal values), so that a moved point moves a hole, not a rod."""
     base = model.to_dict()
     for rod, c in base["constraints"].items():
         if c["type"] == "rod":
             c["length"] = model.rod_length(rod)
+    for el in base.get("elements", {}).values():
+        if el["type"] == "spring" and el.get("free_length") is None:
+            el["free_length"] = model.design_distance(*el["between"])
+    return base
+
+
+def _sample_model(base: dict, draws, i: int):
+    """Sample i of draws as a model of its own (ModelError if it makes none)."""
+    import copy
+
+    from .model import model_from_dict
+
+    d = copy.deepcopy(base)
+    for kind, name, value in draws:
+        if kind == "point":
+            d["points"][name]["at"] = value[i].tolist()
+        elif kind == "length":
+            d["constraints"][name]["length"] = float(value[i])
+        else:
+            d["bodies"][name]["joint"]["axis"] = value[i].tolist()
+    return model_from_dict(d)
+
+
+def _invalid(model, draws) -> np.ndarray:
+    """(N,) bool: the samples that make no valid model, by the rules of
+    :func:`aerolink.model_from_dict` that the varied quantities touch: finite
+    numbers, positive rod lengths, non-zero axes, a model size that does not
+    overflow, the points of a spherical or revolute closure still coinciding, and
+    a surface's trailing edge off its hinge axis and not moving horizontally."""
     n = draws[0][2].shape[0]
-    for i in range(n):
-        d = copy.deepcopy(base)
+    bad = np.zeros(n, dtype=bool)
+    points, axes = {}, {}
+    with np.errstate(over="ignore", invalid="ignore"):
         for kind, name, value in draws:
-            if kind == "point":
-                d["points"][name]["at"] = value[i].tolist()
-            elif kind == "length":
-                d["constraints"][name]["length"] = float(value[i])
+            bad |= ~np.isfinite(value).reshape(n, -1).all(axis=1)
+            if kind == "length":
+                bad |= ~(value > 0.0)
+            elif kind == "axis":
+                bad |= ~(np.linalg.norm(value, axis=1) >= 1e-12)
+                axes[name] = value
             else:
-                d["bodies"][name]["joint"]["axis"] = value[i].tolist()
-        yield model_from_dict(d)
+                points[name] = value
+        fixed = [p.at for k, p in model.points.items() if k not in points]
+        fixed += [b.joint.origin for b in model.bodies.values() if getattr(b.joint, "origin", None) is not None]
+        every = np.concatenate([np.broadcast_to(np.asarray(fixed, dtype=float).reshape(-1, 3), (n, len(fixed), 3))]
+                               + [v[:, None] for v in points.values()], axis=1)
+        size = np.maximum(np.linalg.norm(every.max(axis=1) - every.min(axis=1), axis=1), 1e-12)
+        bad |= ~np.isfinite(size)
+        at = lambda p: points.get(p, np.asarray(model.points[p].at, dtype=float))
+        for c in model.constraints.values():
+            p, q = c.between
+            if c.type != "rod" and (p in points or q in points):
+                bad |= ~(np.linalg.norm(at(p) - at(q), axis=-1) <= 1e-9 * size)
+        up = np.asarray(model.up) / np.linalg.norm(model.up)
+        for s in model.surfaces.values():
+            if s.trailing_edge in points or s.body in axes:
+                j = model.bodies[s.body].joint
+                u = axes.get(s.body, np.asarray(j.axis, dtype=float))
+                u = u / np.linalg.norm(u, axis=-1, keepdims=True)
+                lever = np.cross(u, at(s.trailing_edge) - np.asarray(j.origin))
+                norm = np.linalg.norm(lever, axis=-1)
+                bad |= ~(norm > 1e-9 * size) | ~(np.abs(lever @ up) >= 1e-6 * norm)
+    return bad
 
 
 def _chunk(model, driver, grid, draws, responses):
@@ -191,26 +374,30 @@ def _chunk(model, driver, grid, draws, responses):
 
     kin = Kinematics(model)
     T = grid.size
-    n = draws[0][2].shape[0] if draws else 1
+    n = draws[0][2].shape[0]
+    invalid = _invalid(model, draws)
     kw = {"points": {}, "axes": {}, "lengths": {}}
+    nominal = {"point": lambda k: model.points[k].at, "length": model.rod_length,
+               "axis": lambda k: model.bodies[k].joint.axis}
     for kind, name, value in draws:
+        # a sample that makes no model is solved at the nominal geometry, then flagged
+        value = np.where(invalid.reshape((n,) + (1,) * (value.ndim - 1)), np.asarray(nominal[kind](name)), value)
         kw[{"point": "points", "axis": "axes", "length": "lengths"}[kind]][name] = np.repeat(value, T, axis=0)
     r = kin.variants(driver, np.tile(grid, n), **kw)
     cols = r.columns() | {f"toggle:{k}": v for k, v in (r.toggle_ratio or {}).items()}
     for _, _, col, _ in responses:
         if col.startswith("transmission:") and col not in cols:
             cols[col] = _transmission(kin, r, col.split(":", 1)[1], kw)
-    bad = r.failed.reshape(n, T).any(axis=1)
+    bad = r.failed.reshape(n, T).any(axis=1) | invalid
     wanted = sorted({col for _, _, col, _ in responses if col.startswith(LOADS)})
     if wanted:
         for col in wanted:
             cols[col] = np.full(n * T, np.nan)
-        for i, m in enumerate(_sample_models(model, draws)):
-            if bad[i]:
-                continue
+        base = _base_dict(model)
+        for i in np.flatnonzero(~bad):
             try:
-                lr = loads(m, driver, grid).columns()
-            except SolveError:
+                lr = loads(_sample_model(base, draws, i), driver, grid).columns()
+            except (ModelError, SolveError):
                 bad[i] = True
                 continue
             for col in wanted:
@@ -304,12 +491,11 @@ def _offsets(params, study) -> tuple[np.ndarray, int]:
              else uniform(-p.spec.tolerance, 2.0 * p.spec.tolerance)
              for p in params if p.spec.tolerance is not None for _ in p.columns]
     d, S = len(dists), study.samples
-    if study.design == "factorial":
-        import itertools
-
-        rows = [np.concatenate([np.atleast_1d(np.asarray(lv, dtype=float)) for lv in combo])
-                for combo in itertools.product(*[p.spec.levels for p in params])]
-        return np.array(rows), len(rows)
+    if study.design == "factorial":         # every combination once, the last parameter's levels fastest
+        levels = [np.asarray(p.spec.levels, dtype=float).reshape(len(p.spec.levels), -1) for p in params]
+        index = np.unravel_index(np.arange(math.prod(len(lv) for lv in levels)), [len(lv) for lv in levels])
+        D = np.hstack([lv[i] for lv, i in zip(levels, index)])
+        return D, len(D)
     if study.design == "sobol":           # Saltelli: A, B and, for each column i, A with B's column i
         AB = qmc.Sobol(d=2 * d, scramble=True, seed=study.seed).random(S)
         A, B = AB[:, :d], AB[:, d:]
@@ -356,11 +542,10 @@ def _responses(model, kin, study, grid) -> list:
                      | {f"{k}:{s}" for s in model.surfaces for k in ("hinge_moment", "deflection")})
     out = []
     for text in study.responses:
-        m = _RESPONSE.match(text.replace(" ", ""))
-        if m is None:
-            raise ModelError(f"responses.{text}", "expected COLUMN@VALUE, min(COLUMN) or max(COLUMN)")
-        how, col = (m.group(1), m.group(2)) if m.group(1) else ("at", m.group(3))
-        at = None if how != "at" else float(m.group(4))
+        how, col, at = parse_response(text)
+        if how is None:
+            raise ModelError(f"responses.{text}", "expected COLUMN@VALUE (a finite driver value), min(COLUMN) "
+                             "or max(COLUMN)")
         if at is not None and not np.any(np.isclose(grid, at, atol=1e-9 * max(1.0, abs(at)))):
             raise ModelError(f"responses.{text}", f"{at:g} is not on the travel grid ({tr.from_:g} to {tr.to:g}, "
                              f"{tr.steps} steps)")
@@ -376,8 +561,8 @@ def _responses(model, kin, study, grid) -> list:
 
 def _evaluate(model, driver, grid, draws, responses, client):
     """Responses and failures of every row of draws, chunk by chunk (here or on Dask)."""
-    N = draws[0][2].shape[0]
-    chunks = [(lo, min(N, lo + CHUNK)) for lo in range(0, N, CHUNK)]
+    N, size = draws[0][2].shape[0], max(1, STUDY_CHUNK_ROWS // grid.size)
+    chunks = [(lo, min(N, lo + size)) for lo in range(0, N, size)]
     tasks = [(model, driver, grid, [(kind, name, value[lo:hi]) for kind, name, value in draws], responses)
              for lo, hi in chunks]
     if client is None:
@@ -417,13 +602,19 @@ def run_study(model, study: StudyFile, client=None) -> StudyResult:
     """
     kin = Kinematics(model)
     if kin.program is None:
-        raise ModelError("study", "studies need the closed-form path, and this linkage is solved by Newton")
+        raise ModelError("", "studies need the closed-form path, and this linkage is solved by Newton")
     tr = study.travel
-    if tr.driver not in model.drivers:
-        raise ModelError("travel.driver", f"unknown driver '{tr.driver}'")
-    grid = np.linspace(tr.from_, tr.to, tr.steps)
-    params = _parameters(model, kin, study)
-    responses = _responses(model, kin, study, grid)
+    try:
+        if tr.driver not in model.drivers:
+            raise ModelError("travel.driver", f"unknown driver '{tr.driver}' (the model has "
+                             f"{', '.join(model.drivers) or 'none'})")
+        grid = tr.grid()
+        params = _parameters(model, kin, study)
+        responses = _responses(model, kin, study, grid)
+    except ModelError as e:                     # a problem of the study file, not of the model
+        if study._source is None:
+            raise
+        raise e.with_source(_source_line(study._source, e.location)) from None
     D, S = _offsets(params, study)
     table, draws = _draws(params, D)
     out, failed = _evaluate(model, tr.driver, grid, draws, responses, client)
