@@ -47,3 +47,31 @@ def test_cli_rig_bad_input(tmp_path, capsys, args):
     assert main(["rig", str(SEED), *args, "-o", str(tmp_path / "r.yaml")]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("hold, adjust, location", [
+    ({"nobody": 0.0}, ["CD"], "--hold nobody"),                # unknown body
+    ({"wing": 0.0}, ["CD"], "--hold wing"),                    # the ground: no coordinate
+    ({"stick": 0.0}, ["CD"], "--hold stick"),                  # driven
+    ({"aileron_r": float("nan")}, ["CD"], "--hold aileron_r"),
+    ({"aileron_r": float("inf")}, ["CD"], "--hold aileron_r"),
+    ({"aileron_r": 10 ** 400}, ["CD"], "--hold aileron_r"),    # an integer beyond floating point
+    ({"aileron_r": "2"}, ["CD"], "--hold aileron_r"),
+    ({"aileron_r": True}, ["CD"], "--hold aileron_r"),
+    ({"aileron_r": 0.0}, ["XY"], "--adjust XY"),               # unknown rod
+    ({"aileron_r": 0.0, "aileron_l": 0.0}, ["CD", "CD"], "--adjust CD"),   # named twice
+    ({"aileron_r": 0.0}, "CD", "--adjust"),                    # a string, not a list of names
+    ({"aileron_r": 0.0}, [], "--hold/--adjust"),
+])
+def test_bad_hold_and_adjust_name_the_entry(hold, adjust, location):
+    with pytest.raises(al.ModelError) as e:
+        rig(al.load(SEED), hold, adjust)
+    assert e.value.location == location
+
+
+def test_rig_of_a_rod_that_is_not_a_rod():
+    """A constraint that is not a rod (the closure of the Bricard linkage) is refused by name."""
+    m = al.load(SEED.parent / "iftomm" / "a04_bricard.yaml")
+    with pytest.raises(al.ModelError) as e:
+        rig(m, {"rod2": 0.0}, ["joint6"])
+    assert e.value.location == "--adjust joint6" and "not a rod" in e.value.message

@@ -8,6 +8,7 @@ row), as many adjustable rods as held coordinates.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,30 +47,64 @@ def _with_lengths(model, lengths: dict):
     return model_from_dict(d)
 
 
-def rig(model, hold: dict, adjust: list) -> RigResult:
-    """Solve the lengths of the rods `adjust` that put the coordinates of `hold`
-    ({body: value in its model unit}) at their values with every driver at zero."""
+def _finite_number(v) -> bool:
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:                   # an integer beyond floating point
+        return False
+
+
+def _check(model, hold, adjust) -> None:
+    """ModelError naming the entry for a held body without a coordinate, a value that is not a
+    finite number, a name that is not an adjustable rod, a rod named twice, or unequal counts."""
+    if not isinstance(hold, dict):
+        raise ModelError("--hold", f"must be a mapping of bodies to values, got {type(hold).__name__}")
+    if isinstance(adjust, str) or not isinstance(adjust, (list, tuple)):
+        raise ModelError("--adjust", f"must be a list of rod names, got {adjust!r}")
+    driven = {d.coordinate for d in model.drivers.values()}
+    for body, value in hold.items():
+        if not isinstance(body, str) or body not in model.bodies or model.bodies[body].joint.type == "fixed":
+            raise ModelError(f"--hold {body}", f"{body!r} is not a body with a coordinate")
+        if body in driven:
+            raise ModelError(f"--hold {body}", "a driven coordinate is set by its driver, not by rigging")
+        if not _finite_number(value):
+            raise ModelError(f"--hold {body}", f"the value must be a finite number, got {value!r}")
+    for k, rod in enumerate(adjust):
+        if not isinstance(rod, str) or rod not in model.constraints or model.constraints[rod].type != "rod":
+            raise ModelError(f"--adjust {rod}", f"{rod!r} is not a rod of the model")
+        if any(d.constraint == rod for d in model.drivers.values()):
+            raise ModelError(f"--adjust {rod}", f"'{rod}' is driven (an actuator); its length is not adjustable")
+        if rod in adjust[:k]:
+            raise ModelError(f"--adjust {rod}", f"'{rod}' is named twice")
     if len(hold) != len(adjust) or not hold:
         raise ModelError("--hold/--adjust", f"needs as many adjustable rods as held coordinates "
                          f"({len(adjust)} rods for {len(hold)} coordinates)")
-    for body in hold:
-        if body not in model.bodies or model.bodies[body].joint.type == "fixed":
-            raise ModelError(f"--hold {body}", f"'{body}' is not a body with a coordinate")
-    driven = {d.coordinate for d in model.drivers.values()}
-    for rod in adjust:
-        if rod not in model.constraints or model.constraints[rod].type != "rod":
-            raise ModelError(f"--adjust {rod}", f"'{rod}' is not a rod of the model")
-        if any(d.constraint == rod for d in model.drivers.values()):
-            raise ModelError(f"--adjust {rod}", f"'{rod}' is driven (an actuator); its length is not adjustable")
-    if driven & set(hold):
-        raise ModelError("--hold", "a driven coordinate is set by its driver, not by rigging")
+
+
+def rig(model, hold: dict, adjust: list) -> RigResult:
+    """Solve the lengths of the rods `adjust` that put the coordinates of `hold`
+    ({body: value in its model unit}) at their values with every driver at zero.
+
+    Raises
+    ------
+    ModelError
+        Naming the entry (``--hold <body>``, ``--adjust <rod>``) for a body without a
+        coordinate or a driven one, a value that is not a finite number, a name that
+        is not an adjustable rod or is named twice, or unequal counts.
+    SolveError
+        When no positive lengths reach the held values.
+    """
+    _check(model, hold, adjust)
+    adjust = list(adjust)
     zero_drivers = {name: {**d.model_dump(by_alias=True, exclude_none=True),
                            "motion": {"type": "constant", "value": 0.0}} for name, d in model.drivers.items()}
     base = model_from_dict(model.to_dict() | {"drivers": zero_drivers})
     L = np.array([base.rod_length(r) for r in adjust])
     nominal = L.copy()
     scale = np.array([base.angle_scale() if base.coordinate_is_angle(b) else 1.0 for b in hold])
-    target = np.array(list(hold.values())) * scale
+    target = np.array(list(hold.values()), dtype=float) * scale
     for it in range(1, MAX_ITERATIONS + 1):
         m = _with_lengths(base, dict(zip(adjust, L)))
         kin = Kinematics(m, "newton")
