@@ -101,18 +101,21 @@ def test_targets_on_the_extremes_over_the_travel():
     assert q.max() == pytest.approx(15.0, abs=1e-4) and q.min() == pytest.approx(-20.0, abs=1e-4)
 
 
-def test_not_converged_is_explicit(tmp_path, capsys):
-    """Targets no geometry within the bounds meets: the result says so (success False), and the
-    command exits 3 with 'not converged'."""
-    opt = OPT | {"variables": {"points.C.at.x": {"min": -52, "max": -51}},
-                 "targets": [{"response": "q:aileron_r@15", "value": -60}]}
+def test_not_converged_is_explicit(tmp_path, capsys, monkeypatch):
+    """Stopped at the iteration limit (one SLSQP iteration from a start far from the targets):
+    the result says so (success False, the targets not met), and the command exits 3."""
+    import aerolink.optimize
+
+    monkeypatch.setattr(aerolink.optimize, "MAX_ITERATIONS", 1)
+    opt = OPT | {"variables": {"points.C.at.x": {"min": -70, "max": -60}, "points.C.at.y": {"min": 2540, "max": 2545}}}
     res = optimize(al.load(SEED), OptFile.model_validate(opt))
-    q = al.sweep(res.model, "roll_input", [15.0], method="newton").coordinate("aileron_r")[0]
-    assert abs(q + 60) > 10                  # far from the target: nothing in the bounds reaches it
+    q = al.sweep(res.model, "roll_input", [-15.0, 15.0], method="newton").coordinate("aileron_r")
+    assert not res.success and "limit" in res.message.lower()
+    assert np.max(np.abs(q - [15.0, -20.0])) > 0.01
     p = tmp_path / "o.yaml"
     p.write_text(yaml.safe_dump(opt))
-    code = main(["optimize", str(SEED), str(p), "-o", str(tmp_path / "out.yaml")])
-    assert (code == 3) == (not res.success)
+    assert main(["optimize", str(SEED), str(p), "-o", str(tmp_path / "out.yaml")]) == 3
+    assert capsys.readouterr().out.startswith("not converged")
 
 
 def test_cli_optimize_writes_the_model(tmp_path):
