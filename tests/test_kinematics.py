@@ -1097,3 +1097,129 @@ def test_bad_requests_raise_model_or_solve_errors(seed):
     both["drivers"]["idler_too"] = {"coordinate": "idler", "motion": {"type": "constant", "value": 0.0}}
     with pytest.raises(SolveError, match="conflict"):
         aerolink.simulate(aerolink.model_from_dict(both), [0.0, 1.0])
+
+
+# ---------------------------------------------------------------------------------------------
+# The design position, checked once for every analysis
+# ---------------------------------------------------------------------------------------------
+
+
+def seed_with_cd(length):
+    data = copy.deepcopy(SEED_DATA)
+    data["constraints"]["CD"]["length"] = float(length)
+    return aerolink.model_from_dict(data)
+
+
+def test_rod_length_the_design_cannot_meet_is_named_when_compiled():
+    """CD given 300 mm: its design distance |C - D| (from the file's points) is about 653 mm,
+    and the farthest D comes to C by turning the aileron is the RSSR reach `lo` (closed form),
+    so no position meets 300 mm: AssemblyError from compile, naming CD, its distance, its
+    length, the difference, and the best miss lo - 300 (2 %: a least-squares fit)."""
+    distance = float(np.linalg.norm(SEED_AT["C"] - SEED_AT["D"]))
+    lo, _ = rssr_reach(*SEED_JOINT["aileron_r"], SEED_AT["D"], SEED_AT["C"])
+    model = seed_with_cd(300.0)
+    for method in ("auto", "newton"):
+        with pytest.raises(AssemblyError) as info:
+            aerolink.compile(model, method)
+        err = info.value
+        assert err.constraint == "CD" and err.at == 0.0
+        text = str(err)
+        assert f"CD: distance {distance:.5g} mm, length 300 mm (off by {distance - 300:.5g} mm)" in text
+        assert _reported_miss(err) == pytest.approx(lo - 300.0, rel=0.02)
+    with pytest.raises(AssemblyError, match="CD"):
+        aerolink.kinematics.design_check(model)
+    from aerolink.dynamics import Dynamics
+    from aerolink.statics import loads
+    from aerolink.travel import travel
+
+    for run in (lambda: travel(model), lambda: loads(model, "roll_input", [0.0]), lambda: Dynamics(model)):
+        with pytest.raises(AssemblyError, match="design position does not satisfy CD"):
+            run()
+
+
+def test_design_check_passes_a_rod_that_can_be_assembled():
+    """A CD 2 mm longer than its design distance assembles (the aileron turns a little,
+    as rigging would set it); design_check is silent, and so is it for a model whose
+    drivers leave a freedom (the check holds that coordinate at zero)."""
+    distance = float(np.linalg.norm(SEED_AT["C"] - SEED_AT["D"]))
+    model = seed_with_cd(distance + 2.0)
+    aerolink.kinematics.design_check(model)
+    r = aerolink.simulate(model, [0.0])
+    assert np.linalg.norm(r.point("C")[0] - r.point("D")[0]) == pytest.approx(distance + 2.0, abs=1e-8)
+    free = copy.deepcopy(SEED_DATA)
+    free["drivers"] = {}
+    free["constraints"]["CD"]["length"] = distance + 2.0
+    aerolink.kinematics.design_check(aerolink.model_from_dict(free))
+    free["constraints"]["CD"]["length"] = 300.0
+    with pytest.raises(AssemblyError, match="CD"):
+        aerolink.kinematics.design_check(aerolink.model_from_dict(free))
+
+
+# ---------------------------------------------------------------------------------------------
+# Numbers from Python callers
+# ---------------------------------------------------------------------------------------------
+
+NOT_REAL = {"text": "abc", "complex": 1 + 2j, "numpy-complex": np.complex128(0.5), "nan": float("nan"),
+            "inf": math.inf, "bool": True, "complex-array": np.array([0.0, 0.5], dtype=complex),
+            "mixed": [0.0, "x"]}
+
+
+@pytest.mark.parametrize("bad", NOT_REAL.values(), ids=NOT_REAL.keys())
+def test_numbers_that_are_not_real_are_model_errors(seed, bad):
+    """A string, NaN, a boolean or a complex number (which a float conversion truncates
+    silently) as a time, a driver value or a step time is a ModelError naming it."""
+    kin = aerolink.compile(seed)
+    runs = {"times": [lambda: aerolink.simulate(seed, bad), lambda: kin.simulate(bad), lambda: next(kin.chunks(bad))],
+            "values": [lambda: aerolink.sweep(seed, "roll_input", bad), lambda: kin.sweep("roll_input", bad),
+                       lambda: next(kin.chunks(bad, "roll_input"))],
+            "value": [lambda: kin.variants("roll_input", bad)]}
+    if np.ndim(bad) == 0:
+        runs["t"] = [lambda: kin.step(bad)]
+    for where, calls in runs.items():
+        for call in calls:
+            with pytest.raises(ModelError) as info:
+                call()
+            assert info.value.location == where
+
+
+def test_variant_geometry_must_be_real(seed):
+    kin = aerolink.compile(seed)
+    for kw, where in (({"lengths": {"CD": 650 + 1j}}, "lengths.CD"), ({"points": {"C": ["a", 0, 0]}}, "points.C"),
+                      ({"axes": {"stick": [1, 0, float("nan")]}}, "axes.stick")):
+        with pytest.raises(ModelError) as info:
+            kin.variants("roll_input", 0.0, **kw)
+        assert info.value.location == where
+
+
+def test_chunk_size_must_be_a_positive_whole_number(seed):
+    kin = aerolink.compile(seed)
+    for size in (0, -3, 2.5, True):
+        with pytest.raises(ModelError, match="size"):
+            next(kin.chunks([0.0, 0.1], size=size))
+
+
+def test_step_takes_real_numbers_as_floats(seed):
+    """np.float32 and int times are real numbers: the stick follows its sine, 14.5 sin(pi t)."""
+    kin = aerolink.compile(seed)
+    amp = SEED_DATA["drivers"]["roll_input"]["motion"]["amplitude"]
+    for t in (np.float32(0.25), 1):
+        s = kin.step(t)
+        assert s.q[0] == pytest.approx(amp * math.sin(math.pi * float(t)), abs=1e-5)
+
+
+# ---------------------------------------------------------------------------------------------
+# Column names
+# ---------------------------------------------------------------------------------------------
+
+
+def test_two_entries_writing_one_column_is_a_model_error():
+    """A coordinate 'b.y' and a point 'q:b' would both write 'q:b.y' (the coordinate,
+    and the point's y position); the model's names cannot clash so, and this is the net."""
+    with pytest.raises(ModelError) as info:
+        aerolink.KinematicsResult.column_names("time", ("b.y",), ("q:b",))
+    text = str(info.value)
+    assert "coordinate b.y and point q:b" in text and "'q:b.y'" in text
+    with pytest.raises(ModelError, match="coordinate stick"):
+        aerolink.KinematicsResult.column_names("q:stick", ("stick",), ())
+    names = aerolink.KinematicsResult.column_names("time", ("stick", "idler"), ("A",))
+    assert len(names) == len(set(names)) == 1 + 3 * 2 + 9

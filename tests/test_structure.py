@@ -16,6 +16,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
@@ -353,3 +354,58 @@ def test_driver_named_like_a_constraint(seed_data):
         return                                   # rejecting the name clash is fine too
     labels = [e for b in check(m).to_dict()["blocks"] for e in b["equations"]]
     assert len(labels) == len(set(labels)), labels
+
+
+# ---- a linkage drawn at a dead centre ------------------------------------------------------------
+
+def four_bar_at(B, driven="rocker"):
+    """Crank of radius 1 about z at the origin (pin A at (1, 0)), rocker about z at (3, -2)
+    with its tip B, coupler rod A-B; one of the two driven."""
+    b = ModelBuilder("dead-centre four-bar", units={"length": "m", "angle": "rad"})
+    b.add_revolute("crank", [0, 0, 0], [0, 0, 1])
+    b.add_revolute("rocker", [3, -2, 0], [0, 0, 1])
+    b.add_point("A", "crank", [1, 0, 0])
+    b.add_point("B", "rocker", list(B))
+    b.add_rod("coupler", "A", "B")
+    b.add_driver("drive", {"type": "sine", "amplitude": 0.1, "frequency": 1}, coordinate=driven)
+    return b.build()
+
+
+def test_rod_at_a_dead_centre_at_the_design_is_named():
+    """B = (3, 0): the coupler lies along the crank, normal to the path of A (the crank's
+    extended dead centre).  By hand, the RSSR loop of the crank (refgeom.rssr_terms) has
+    |d| / sqrt(a^2 + b^2) = 1 there, and driving the rocker leaves the crank undetermined:
+    check names the rod, its point and body, transmission angle 0; the solvers raise a
+    ToggleError naming the rod instead of calling the driver a conflict."""
+    from refgeom import rssr_terms
+
+    from aerolink.errors import ToggleError
+
+    a, b, base = rssr_terms([0, 0, 0], [0, 0, 1], [1, 0, 0], [3, 0, 0])
+    assert abs(2.0**2 - base) / math.hypot(a, b) == pytest.approx(1.0, abs=1e-12)
+    m = four_bar_at([3, 0, 0])
+    st = check(m)
+    assert len(st.dead_centres) == 1
+    dc = st.dead_centres[0]
+    assert (dc["rod"], dc["point"], dc["body"], dc["unknowns"]) == ("coupler", "A", "crank", ["crank"])
+    assert dc["transmission_angle"] == pytest.approx(0.0, abs=1e-9)
+    assert "rod coupler is at a dead centre at the design position" in str(st)
+    assert st.to_dict()["dead_centres"] == st.dead_centres
+    with pytest.raises(ToggleError, match="rod coupler is at a dead centre at the design position") as info:
+        aerolink.simulate(m, [0.0, 0.1])
+    assert info.value.constraint == "coupler"
+    assert "conflict" not in str(info.value)
+
+
+def test_no_dead_centre_off_it_or_at_the_input():
+    """The same linkage drawn off the dead centre (B = (2.9, 0.3); the rod takes the design
+    distance), and the crank-driven one at the dead centre of its input (the rocker is
+    still determined: no loss of rank) report none; a driver on a coordinate the linkage
+    already fixes is a conflict, not a dead centre."""
+    assert check(four_bar_at([2.9, 0.3, 0])).dead_centres == []
+    at_input = four_bar_at([3, 0, 0], driven="crank")
+    st = check(at_input)
+    assert st.dead_centres == [] and st.conflicting_drivers == []
+    r = aerolink.simulate(at_input, [0.0, 0.1])
+    assert np.isfinite(r.q).all()
+    assert check(four_bar(second_driver=True)).dead_centres == []

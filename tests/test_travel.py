@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -431,3 +432,48 @@ def test_travel_of_a_radian_model_matches_the_degree_model(seed_travel):
         assert s["differential"] == pytest.approx(ref["differential"], rel=1e-8)
     for rod, e in r.rods.items():
         assert e["transmission_min"] == pytest.approx(seed_travel.rods[rod]["transmission_min"], abs=1e-7)  # deg
+
+
+# ---- the text: which end is which; one-way surfaces ------------------------------------------------
+
+def test_text_says_which_end_is_up_and_which_down(seed, seed_travel):
+    """Each aileron line gives 'up U / down D' (trailing edge up, then down, from a sweep to the
+    ends: D is the 15 deg stop) and the input value at each, which is the other side's end
+    for the left aileron than for the right."""
+    text = str(seed_travel)
+    ends = [seed_travel.ends[k]["value"] for k in ("negative", "positive")]
+    for surface in ("right", "left"):
+        d_lo, d_hi = deflection(seed, sweep(seed, "roll_input", ends), surface)
+        (up, up_at), (down, down_at) = sorted([(d_lo, ends[0]), (d_hi, ends[1])])
+        assert down == pytest.approx(15.0, abs=1e-7)
+        line = next(x for x in text.splitlines() if x.startswith(f"surface {surface}:"))
+        assert f"up {-up:.4g} / down {down:.4g} deg (at {up_at:.4g} / {down_at:.4g} deg of roll_input)" in line
+        assert f"differential up/down {abs(up) / down:.4g}" in line
+
+
+def test_one_way_surface_has_no_differential(flap_travel):
+    """The flap goes down only (0 to 40 deg, its stops): no differential in the JSON (null)
+    nor in the text, which says it moves one way."""
+    s = flap_travel.surfaces["main_flap"]
+    assert s["differential"] is None
+    line = next(x for x in str(flap_travel).splitlines() if x.startswith("surface main_flap:"))
+    assert "differential up/down" not in line and "differential 0" not in line
+    assert "one way only" in line
+    assert f"down {40.0:.4g} deg" in line
+    assert re.search(r"\bup \d", line) is None
+
+
+def test_a_rod_length_no_position_meets_is_an_assembly_error(seed):
+    """CD 300 mm (design distance about 653 mm, out of reach): the travel raises the
+    AssemblyError naming CD, not a TypeError from a failed solve."""
+    d = seed.to_dict()
+    d["constraints"]["CD"]["length"] = 300.0
+    with pytest.raises(aerolink.AssemblyError, match="CD") as info:
+        travel(model_from_dict(d))
+    assert info.value.constraint == "CD"
+
+
+@pytest.mark.parametrize("threshold", ["abc", 1 + 2j, float("nan"), True])
+def test_threshold_must_be_a_real_number(seed, threshold):
+    with pytest.raises(ModelError, match="threshold"):
+        travel(seed, threshold=threshold)

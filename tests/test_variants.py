@@ -100,3 +100,33 @@ def test_variants_need_the_closed_form():
     assert kin.method == "newton"
     with pytest.raises(ModelError):
         kin.variants("turn", 0.0)
+
+
+def _assert_failed_rows_are_nan(r, failed):
+    assert isinstance(r.failed, np.ndarray) and r.failed.dtype == bool and r.failed.shape == (len(r),)
+    assert r.failed.tolist() == failed
+    bad = np.array(failed)
+    for arr in (r.q, r.qd, r.qdd, r.X, r.V, r.A, r.residual, *r.toggle_ratio.values()):
+        assert np.isnan(arr[bad]).all() and np.isfinite(arr[~bad]).all()
+
+
+def test_one_failing_variant_is_a_bool_array_of_nan_rows(seed):
+    """A single variant whose CD (10 mm) cannot reach: failed is a bool array [True], as for
+    several variants, and every value of the variant is NaN."""
+    kin = al.compile(seed)
+    _assert_failed_rows_are_nan(kin.variants("roll_input", 0.0, lengths={"CD": 10.0}), [True])
+    _assert_failed_rows_are_nan(kin.variants("roll_input", 0.0, lengths={"CD": [10.0, 20.0]}), [True, True])
+    _assert_failed_rows_are_nan(kin.variants("roll_input", 0.0), [False])
+
+
+def test_variants_of_the_driver_value_alone_are_each_solved_from_the_design(seed):
+    """Only the stick's value varies: each variant is solved on its own.  Past the CD loop's
+    dead centre (about 39.2 deg of stick) a variant fails; the others equal a Newton sweep
+    of the model (1e-9 deg), whatever their order."""
+    kin = al.compile(seed)
+    values = np.array([10.0, 45.0, -5.0, 0.0])
+    r = kin.variants("roll_input", values)
+    _assert_failed_rows_are_nan(r, [False, True, False, False])
+    for i in (0, 2, 3):
+        ref = al.sweep(seed, "roll_input", [0.0, values[i]], method="newton")
+        assert np.allclose(r.q[i], ref.q[-1], atol=1e-9, rtol=0)

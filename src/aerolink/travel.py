@@ -25,7 +25,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .errors import AssemblyError, ModelError, SolveError
-from .kinematics import Kinematics
+from .kinematics import Kinematics, real_number
 from .statics import surface_signs
 
 SEARCH_ANGLE = 90.0        # deg: search range of an unlimited angle driver
@@ -151,6 +151,7 @@ def _end(kin: Kinematics, driver: str, sign: float, reach: float):
 
 def travel(model, driver: str | None = None, threshold: float = 30.0) -> TravelResult:
     """Travel summary of `driver` (default: the model's only driver); threshold in deg."""
+    threshold = real_number(threshold, "threshold")
     kin = Kinematics(model)
     if driver is None:
         if len(model.drivers) != 1:
