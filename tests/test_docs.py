@@ -58,15 +58,10 @@ def workdir(tmp_path, monkeypatch):
     return tmp_path
 
 
-def _run(text: str, line: int) -> dict:
-    namespace = {"__name__": "__readme__"}
-    exec(compile(text, f"README.md:{line}", "exec"), namespace)   # noqa: S102 - the README's own examples
-    return namespace
-
-
 @pytest.mark.parametrize("line,text", PYTHON, ids=[f"README.md:{n}" for n, _ in PYTHON])
 def test_python_block_runs(workdir, line, text):
-    _run(text, line)
+    code = compile(text, f"README.md:{line}", "exec")
+    exec(code, {"__name__": "__readme__"})          # noqa: S102 - the README's own examples, a fresh namespace
 
 
 def test_the_optimisation_example_reaches_the_cessna_travel(workdir):
