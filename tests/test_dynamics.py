@@ -265,3 +265,179 @@ def test_aileron_frequency_against_control_system_stiffness(tmp_path, capsys):
     assert np.isclose(json.loads(capsys.readouterr().out)["frequencies"][0], exact, rtol=1e-6)
     assert main(["modes", str(p), "--lock", "nobody"]) == 2
     assert main(["modes", str(EXAMPLES / "aileron.yaml"), "--lock", "roll_input"]) == 2      # nothing left free
+
+
+# ---- bad input and what modes leaves out --------------------------------------------------------
+def slider_and_disc(disc_mass=True):
+    """A slider on x (mm) with a spring kx to the ground and a disc on z (deg) with a torsion
+    spring kt, coupled by a spring kc between the disc's point P (radius r) and the slider's S
+    (along x): V = kx x^2 / 2 + kt th^2 / 2 + kc (x + r th)^2 / 2 for small motions, since a
+    turn th moves P by -r th along x."""
+    b = al.ModelBuilder("slider and disc", units={"length": "mm", "angle": "deg", "force": "N"})
+    b.add_prismatic("slider", [1, 0, 0], origin=[0, 0, 0])
+    b.add_revolute("disc", [0, 0, 0], [0, 0, 1])
+    b.add_point("P", "disc", [0, 50, 0])
+    b.add_point("S", "slider", [200, 50, 0])
+    b.add_driver("push", {"type": "constant", "value": 0}, coordinate="slider")
+    b.add_driver("turn", {"type": "constant", "value": 0}, coordinate="disc")
+    d = b._d
+    d["bodies"]["slider"] |= {"mass": 2.0, "com": [200, 50, 0]}
+    if disc_mass:
+        d["bodies"]["disc"] |= {"mass": 1.0, "com": [0, 0, 0], "inertia": [1000, 1000, 3000, 0, 0, 0]}
+    d["elements"] = {"kx": {"type": "torsion_spring", "coordinate": "slider", "stiffness": 30.0},   # N/mm
+                     "kt": {"type": "torsion_spring", "coordinate": "disc", "stiffness": 4e4},     # N mm/rad
+                     "kc": {"type": "spring", "between": ["P", "S"], "stiffness": 10.0}}            # N/mm
+    return al.model_from_dict(d)
+
+
+def test_mode_shapes_normalised_in_model_units_against_hand_matrices():
+    """K and M by hand in SI (x in m, th in rad; kg, N/m, N m/rad), eigenvectors taken to
+    model units (mm, deg), scaled to a largest absolute value of +1; and the mass-normalised
+    shapes in kernel units (mm, rad): shapes^T Mr shapes = 1 with Mr = diag(m, I) in N mm s^2."""
+    from scipy.linalg import eigh
+
+    kx, kt, kc, r, m, I = 30e3, 40.0, 10e3, 0.05, 2.0, 3000e-6
+    K = np.array([[kx + kc, kc * r], [kc * r, kt + kc * r * r]])
+    w2, v = eigh(K, np.diag([m, I]))
+    res = Dynamics(slider_and_disc()).modes()
+    assert np.allclose(res.frequencies, np.sqrt(w2) / (2 * np.pi), rtol=1e-6)
+    assert res.coordinates == ("push", "turn") and res.units == ("mm", "deg")
+    expected = v * np.array([[1e3], [np.degrees(1.0)]])
+    expected /= expected[np.argmax(np.abs(expected), axis=0), [0, 1]]
+    assert np.allclose(res.normalised, expected, atol=1e-6)
+    assert np.allclose(res.normalised.max(axis=0), 1.0) and res.warnings == ()
+    Mr = np.diag([m, I * 1e6]) * 1e-3          # kg -> N mm s^2 per mm^2 (slider) and per rad^2 (disc, I in kg mm^2)
+    assert np.allclose(res.shapes.T @ Mr @ res.shapes, np.eye(2), atol=1e-6)
+    assert np.all(np.sign(res.shapes) == np.sign(res.normalised))
+
+
+def test_model_without_mass_is_bad_input(capsys):
+    """The flap example has no masses: modes and forward dynamics say so in one line (exit 2,
+    no numpy or integrator warnings); inverse dynamics gives the quasi-static efforts of
+    aerolink.statics.loads at the same strokes (0 at t = 0, 59 mm at the ramp's end t = 10 s)."""
+    import warnings
+
+    from aerolink.statics import loads
+
+    flap = al.load(EXAMPLES / "flap.yaml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for call in (lambda: Dynamics(flap).modes(), lambda: Dynamics(flap).run(np.linspace(0, 1, 11))):
+            with pytest.raises(al.ModelError) as e:
+                call()
+            assert e.value.location == "bodies" and "no mass" in str(e.value)
+        capsys.readouterr()
+        assert main(["modes", str(EXAMPLES / "flap.yaml")]) == 2
+        assert main(["dynamics", str(EXAMPLES / "flap.yaml"), "--t-end", "1", "--dt", "0.01"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all("no mass" in line for line in err)
+    inv = inverse(flap, [0.0, 10.0])
+    static = loads(flap, "stroke", [0.0, 59.0])
+    assert np.allclose(inv.effort["stroke"], static.effort["stroke"], rtol=1e-9)
+    law = flap.to_dict()
+    law["drivers"]["stroke"]["force"] = {"type": "constant", "value": 100.0}
+    with pytest.raises(al.ModelError, match="no mass"):            # a force law does not give it one
+        Dynamics(al.model_from_dict(law)).run([0.0, 0.1])
+
+
+def test_a_coordinate_without_mass_is_named():
+    """The disc massless: its coordinate is named; with it locked the slider alone swings on
+    kx + kc (the spring to a held disc), f = sqrt((kx + kc) / m) / 2 pi."""
+    dyn = Dynamics(slider_and_disc(disc_mass=False))
+    for call in (lambda: dyn.modes(), lambda: dyn.run([0.0, 0.1])):
+        with pytest.raises(al.ModelError) as e:
+            call()
+        assert "independent coordinate turn moves no mass" in str(e.value)
+    f = dyn.modes(lock=["turn"]).frequencies
+    assert np.isclose(f[0], np.sqrt((30e3 + 10e3) / 2.0) / (2 * np.pi), rtol=1e-6)
+
+
+def test_a_free_coordinate_without_mass_is_named():
+    d = al.load(EXAMPLES / "aileron.yaml").to_dict()
+    del d["constraints"]["CD"]
+    d["elements"] = {"CD": {"type": "spring", "between": ["C", "D"], "stiffness": 50.0}}
+    for key in ("mass", "com", "inertia"):
+        del d["bodies"]["aileron_r"][key]
+    with pytest.raises(al.ModelError, match=r"coordinate aileron_r \(left free by the drivers\) moves no mass"):
+        Dynamics(al.model_from_dict(d)).modes()
+
+
+@pytest.mark.parametrize("position, stiffness, warning", [
+    (-88.0, 0.0, "inside its free play"),       # the spring does not count
+    (-80.0, 100.0, None),                       # outside the dead band: all of it
+    (-85.0, 50.0, "edge of its free play"),     # on the edge: the central difference takes half
+])
+def test_modes_with_free_play_against_the_tangent_stiffness(position, stiffness, warning):
+    """A01 (1 kg at 1 m, I = 1 kg m^2) with a 100 N m/rad spring about -90 deg, free play 10 deg
+    (dead band -95 to -85 deg): gravity's stiffness at q is -m g L sin q, so
+    f = sqrt(k_spring + 9.81 sin(-q)) / 2 pi."""
+    res = Dynamics(pendulum(stiffness=100.0, free_play=10.0)).modes([position])
+    exact = np.sqrt(stiffness + 9.81 * np.sin(np.radians(-position))) / (2 * np.pi)
+    assert np.isclose(res.frequencies[0], exact, rtol=1e-6)
+    if warning is None:
+        assert res.warnings == ()
+    else:
+        assert len(res.warnings) == 1 and warning in res.warnings[0] and "'hinge'" in res.warnings[0]
+
+
+def test_modes_of_a_model_without_freedoms(tmp_path, capsys):
+    d = {"name": "welded", "ground": "g", "bodies": {"b": {"joint": {"type": "fixed", "parent": "g"},
+                                                           "mass": 1.0, "com": [0, 0, 0]}},
+         "points": {"P": {"body": "b", "at": [1, 0, 0]}}}
+    with pytest.raises(al.ModelError, match="no freedom to vibrate") as e:
+        Dynamics(al.model_from_dict(d)).modes()
+    assert "lock" not in str(e.value)
+    p = tmp_path / "w.yaml"
+    p.write_text(al.dumps(al.model_from_dict(d)))
+    capsys.readouterr()
+    assert main(["modes", str(p)]) == 2
+    assert "lock" not in capsys.readouterr().err
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("call, location", [
+    (lambda d: d.modes([np.nan]), "at"),
+    (lambda d: d.modes([np.inf]), "at"),
+    (lambda d: d.modes([1j]), "at"),
+    (lambda d: d.modes(["x"]), "at"),
+    (lambda d: d.modes([1.0, 2.0]), "at"),
+    (lambda d: d.modes(h=0.0), "h"),
+    (lambda d: d.modes(lock="nobody"), "lock"),
+    (lambda d: d.run([0.0, np.nan]), "times"),
+    (lambda d: d.run([0.0, np.inf]), "times"),
+    (lambda d: d.run([0.0, 1j]), "times"),
+    (lambda d: d.run([]), "times"),
+    (lambda d: d.run([0.1, 0.0]), "times"),
+    (lambda d: d.run([0.0, 0.1], rtol=1e-300), "rtol"),
+    (lambda d: d.run([0.0, 0.1], rtol=np.nan), "rtol"),
+    (lambda d: d.run([0.0, 0.1], rtol=1e-8 + 0j), "rtol"),
+    (lambda d: d.run([0.0, 0.1], rtol=1.0), "rtol"),
+    (lambda d: d.run([0.0, 0.1], method="Euler"), "method"),
+    (lambda d: inverse(d.model, [0.0, np.nan]), "times"),
+    (lambda d: inverse(d.model, [0.0, 1j]), "times"),
+])
+def test_bad_arguments_are_model_errors(call, location):
+    with pytest.raises(al.ModelError) as e:
+        call(Dynamics(pendulum()))
+    assert e.value.location == location
+
+
+def test_rtol_floor_is_accepted():
+    """At rtol = 100 eps the bar released horizontal follows th = -g t^2 / 2 (the next term
+    of its series is of order g^3 t^6 / 240: 4e-12 rad at 10 ms)."""
+    from aerolink.dynamics import RTOL_MIN
+
+    r = Dynamics(pendulum()).run([0.0, 0.01], rtol=RTOL_MIN)
+    assert np.isclose(np.radians(r.kinematics.q[-1, 0]), -9.81 * 0.01 ** 2 / 2, rtol=1e-7)
+
+
+def test_a_run_of_one_sample_is_the_initial_state(tmp_path):
+    """t-end 0: the bar at rest at -30 deg, kinetic energy 0 and potential -m g L sin 30
+    (measured from the design position, horizontal)."""
+    r = Dynamics(pendulum(theta0=-30.0)).run([0.0])
+    assert len(r) == 1 and np.isclose(r.kinematics.q[0, 0], -30.0)
+    assert r.kinetic[0] == 0.0 and np.isclose(r.potential[0], -9.81 * 0.5)
+    assert np.isclose(r.loads.effort["swing"][0], 0.0)
+    model = str(EXAMPLES / "iftomm" / "a01_pendulum.yaml")
+    assert main(["dynamics", model, "--t-end", "0", "--dt", "0.1", "-o", str(tmp_path / "d.csv")]) == 0
+    assert main(["inverse", model, "--t-end", "0", "--dt", "0.1"]) == 0
