@@ -218,3 +218,17 @@ def test_evaluate_keeps_the_shape_of_t(law):
         assert np.shape(arr) == (2, 3)
     for arr in law.evaluate(0.3):
         assert np.ndim(arr) == 0
+
+
+@pytest.mark.parametrize("law", [sine(amplitude=2.0, frequency=1.0), ramp(**{"from": 0.0, "to": 1.0, "duration": 2.0}),
+                                 table([0.0, 1.0, 2.0], [0.0, 1.0, 0.0]), Constant(type="constant", value=3.0)],
+                         ids=["sine", "ramp", "table", "constant"])
+@pytest.mark.parametrize("t", [1 + 2j, np.array([0.0, 0.5], dtype=complex), "abc", np.array([True])],
+                         ids=["complex", "complex-array", "text", "bool"])
+def test_times_must_be_real(law, t):
+    """A complex time would lose its imaginary part in a float conversion: refused."""
+    from aerolink.errors import ModelError
+
+    with pytest.raises(ModelError, match="real numbers"):
+        law.evaluate(t)
+    assert law.evaluate(np.float32(0.5))[0] == pytest.approx(law.scalar()(0.5)[0], rel=1e-6)

@@ -28,7 +28,7 @@ from .compiled import CompiledModel, compile_model
 from .errors import AssemblyError, ModelError, SolveError, ToggleError
 from .model import Model
 from .tables import ColumnTable
-from .solver import PositionSolver, Stuck, Target, toggle_error
+from .solver import RESIDUAL_TOL, PositionSolver, Stuck, Target, toggle_error
 from .structure import analyse
 
 
@@ -91,7 +91,7 @@ class KinematicsResult(ColumnTable):
         """The CSV column names of a run, in order (without computing it).
 
         Raises ModelError when two entries would write the same column (say a
-        point ``A`` and a point ``A.v``: both would give ``A.vx``).
+        coordinate ``b.y`` and a point ``q:b``: both would give ``q:b.y``).
         """
         entries = [(variable, f"the {variable} column")]
         entries += [(f"{p}:{c}", f"coordinate {c}") for p in ("q", "qd", "qdd") for c in coordinates]
@@ -611,7 +611,8 @@ class Kinematics:
         Returns
         -------
         KinematicsResult with variable "input"; derivatives are with respect to the
-        driver's value.  Variants that cannot assemble are NaN, flagged in `failed`.
+        driver's value.  Variants that cannot assemble are NaN (every value, toggle
+        ratios and residual included), flagged in `failed`, an (N,) bool array.
         """
         from . import closedform
 
@@ -779,8 +780,6 @@ def design_check(model: Model) -> None:
     reports it).
     """
     cm = compile_model(model)
-    from .solver import RESIDUAL_TOL
-
     if not np.any(np.abs(cm.rod_nominal - cm.rod_design) > RESIDUAL_TOL * cm.size):
         return
     from .dynamics import free_coordinates

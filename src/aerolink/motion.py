@@ -17,6 +17,16 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ._schema import Num, PosNum, Strict
+from .errors import ModelError
+
+
+def _times(t) -> np.ndarray:
+    """Times (s) as a float array; anything but real numbers (a complex time, which a
+    float conversion would truncate, text, booleans) is a ModelError."""
+    a = np.asarray(t)
+    if a.dtype.kind not in "iuf":
+        raise ModelError("t", f"times must be real numbers, got {a.dtype} values")
+    return a.astype(float, copy=False)
 
 
 class Sine(Strict):
@@ -28,7 +38,7 @@ class Sine(Strict):
     offset: Num = 0.0
 
     def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
+        t = _times(t)
         w = 2.0 * math.pi * self.frequency
         s, c = np.sin(w * t), np.cos(w * t)
         return self.offset + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w * w * s
@@ -57,7 +67,7 @@ class SmoothRamp(Strict):
     duration: PosNum
 
     def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
+        t = _times(t)
         s = np.clip((t - self.start) / self.duration, 0.0, 1.0)
         h = self.to - self.from_
         f = self.from_ + h * s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
@@ -112,7 +122,7 @@ class Table(Strict):
         return f
 
     def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
+        t = _times(t)
         spline = self.spline()
         tc = np.clip(t, self.times[0], self.times[-1])
         inside = (t >= self.times[0]) & (t <= self.times[-1])
@@ -126,7 +136,7 @@ class Constant(Strict):
     value: Num
 
     def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
+        t = _times(t)
         z = np.zeros_like(t)
         return z + self.value, z, z
 
