@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 
 import aerolink
 from aerolink import ModelError, dumps, load, loads, model_from_dict
+from aerolink.yamlio import update_text
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 DATA = Path(__file__).resolve().parent / "data"
@@ -567,3 +568,435 @@ def test_fuzz_helpers_are_sound():
     assert ("bodies", "bellcrank_r", "joint", "axis", 2) in paths
     assert ("drivers", "roll_input", "motion") in list(_mappings(SEED_DATA))
     assert model_from_dict(copy.deepcopy(SEED_DATA)) == aerolink.load(SEED)
+
+
+# ---- alias bombs ---------------------------------------------------------------------------
+
+def billion_laughs(levels: int = 9, width: int = 9) -> str:
+    """The classic alias bomb: each level a list of `width` aliases to the level below."""
+    lines = ["a: &a [" + ", ".join(["x"] * width) + "]"]
+    for i in range(1, levels):
+        prev, cur = chr(ord("a") + i - 1), chr(ord("a") + i)
+        lines.append(f"{cur}: &{cur} [" + ", ".join([f"*{prev}"] * width) + "]")
+    return "\n".join(lines) + "\n"
+
+
+def test_alias_bomb_is_refused_before_it_expands(tmp_path):
+    text = billion_laughs()
+    assert len(text.encode()) < 4096          # a small file ...
+    assert 9 ** 9 > aerolink.yamlio.MAX_NODES  # ... that expands to 9^9 scalars in its last list
+    path = tmp_path / "bomb.yaml"
+    path.write_text(text)
+    with pytest.raises(ModelError) as e:
+        load(path)
+    assert f"expand to more than {aerolink.yamlio.MAX_NODES:,} nodes" in e.value.message
+    assert e.value.source.startswith(f"{path}:")
+    assert "\n" not in str(e.value)
+
+
+def test_alias_bomb_in_a_model_entry_is_refused():
+    """The bomb inside an entry pydantic would walk (and quote in its message)."""
+    text = billion_laughs() + SEED_TEXT.replace("axis: [1, 0, 0]}", "axis: *i}", 1)
+    with pytest.raises(ModelError) as e:
+        loads(text, "f.yaml")
+    assert "expand to more than" in e.value.message
+
+
+def test_alias_bomb_in_a_study_file_is_refused(tmp_path):
+    from aerolink.study import load_study
+
+    path = tmp_path / "study.yaml"
+    path.write_text(billion_laughs() + "responses: *i\n")
+    with pytest.raises(ModelError) as e:
+        load_study(path)
+    assert "expand to more than" in e.value.message and e.value.source.startswith(str(path))
+
+
+def test_expanded_size_counts_every_node_of_the_expanded_tree(monkeypatch):
+    # by hand: the list 'a' is 1 + 3 nodes; 'b' is 1 + 2 x 4 = 9; the root mapping is
+    # 1 + 2 keys + 4 + 9 = 16 nodes, although only 1 + 2 + 4 + 1 = 8 are written
+    text = "a: &a [x, x, x]\nb: [*a, *a]\n"
+    monkeypatch.setattr(aerolink.yamlio, "MAX_NODES", 16)
+    with pytest.raises(ModelError) as e:
+        loads(text, "f.yaml")
+    assert "expand" not in e.value.message              # read, then refused as a model
+    monkeypatch.setattr(aerolink.yamlio, "MAX_NODES", 15)
+    with pytest.raises(ModelError) as e:
+        loads(text, "f.yaml")
+    assert e.value.message == "YAML aliases expand to more than 15 nodes"
+    assert e.value.source == "f.yaml:1"                  # the root mapping is the first node over
+
+
+@pytest.mark.parametrize("text, line", [("name: &a [*a]\nbodies: {}\n", 1),
+                                        ("name: x\nbodies: &b {a: {joint: *b}}\n", 2),
+                                        ("bodies:\n  a: &j\n    joint: [1, *j]\n", 2)])   # the anchor
+def test_recursive_alias_names_its_line(text, line):
+    with pytest.raises(ModelError) as e:
+        loads(text, "f.yaml")
+    assert e.value.source == f"f.yaml:{line}"
+    assert "recursive alias" in e.value.message
+
+
+def test_too_deep_nesting_is_a_model_error():
+    with pytest.raises(ModelError) as e:
+        loads("name: " + "[" * 5000 + "]" * 5000 + "\n", "f.yaml")
+    assert e.value.source == "f.yaml" and "too deep" in e.value.message
+
+
+# ---- merge keys ------------------------------------------------------------------------------
+
+MERGE_BASE = """\
+units: {length: m}
+ground: wing
+bodies:
+  stick: &b {joint: {type: revolute, parent: wing, origin: [0, 0, 0], axis: [1, 0, 0]}}
+"""
+
+
+# (the tab's joint written with a merge key, the same joint written out by hand by the merge
+# rules of https://yaml.org/type/merge.html: a key written in the mapping wins over a merged
+# one; of a list of merged mappings, the earlier wins)
+MERGES = [
+    ("{<<: *j, min: -10}",                                   # a key the merge does not supply
+     "{type: revolute, parent: wing, origin: [0, 0, 0], axis: [1, 0, 0], min: -10}"),
+    ("{<<: *j, axis: [0, 1, 0]}",                            # a key the merge supplies too
+     "{type: revolute, parent: wing, origin: [0, 0, 0], axis: [0, 1, 0]}"),
+    ("{axis: [0, 1, 0], <<: *j}",                            # wherever the merge key stands
+     "{type: revolute, parent: wing, origin: [0, 0, 0], axis: [0, 1, 0]}"),
+    ("{<<: [*j, *k], axis: [0, 1, 0]}",                      # j's origin, k's min, the written axis
+     "{type: revolute, parent: wing, origin: [0, 0, 0], axis: [0, 1, 0], min: -5}"),
+    ("{<<: [*k, *j]}",
+     "{type: revolute, parent: wing, origin: [0, 1, 0], axis: [0, 0, 1], min: -5}"),
+]
+
+
+@pytest.mark.parametrize("entry, expanded", MERGES)
+def test_merge_key_with_an_override_is_read(entry, expanded):
+    text = """\
+units: {length: m}
+ground: wing
+bodies:
+  stick: {joint: &j {type: revolute, parent: wing, origin: [0, 0, 0], axis: [1, 0, 0]}}
+  idler: {joint: &k {type: revolute, parent: wing, origin: [0, 1, 0], axis: [0, 0, 1], min: -5}}
+  tab: {joint: ENTRY}
+"""
+    m = loads(text.replace("ENTRY", entry))
+    assert m == loads(text.replace("ENTRY", expanded).replace("&j ", "").replace("&k ", ""))
+
+
+def test_merged_mapping_with_its_own_override_read_after_its_user(tmp_path):
+    """PyYAML builds the entries of a list after the mappings beside it, so the merged
+    mapping '&a' (which itself overrides a merged key) is flattened first by its user.
+    (PyYAML 6.0.4's own safe_load reads later.x as 1.)"""
+    from pydantic import BaseModel
+
+    class Doc(BaseModel):
+        base: dict
+        items: list
+        later: dict
+
+    text = "base: &base {x: 1, y: 1}\nitems:\n  - &a {<<: *base, x: 2}\nlater: {<<: *a, y: 3}\n"
+    path = tmp_path / "doc.yaml"
+    path.write_text(text)
+    doc = aerolink.yamlio.load_validated(path, Doc)
+    assert doc.model_dump() == {"base": {"x": 1, "y": 1}, "items": [{"x": 2, "y": 1}], "later": {"x": 2, "y": 3}}
+
+
+@pytest.mark.parametrize("entry", ["{<<: *j, axis: [0, 1, 0], axis: [0, 0, 1]}",
+                                   "{axis: [0, 1, 0], <<: *j, axis: [0, 0, 1]}"])
+def test_a_key_written_twice_beside_a_merge_is_a_duplicate(entry):
+    text = MERGE_BASE.replace("{joint: {", "{joint: &j {") + f"  tab: {{joint: {entry}}}\n"
+    with pytest.raises(ModelError) as e:
+        loads(text, "f.yaml")
+    assert "duplicate key 'axis'" in e.value.message
+    assert e.value.source == f"f.yaml:{line_of(text, '^  tab:')}"
+
+
+def test_error_in_a_merged_entry_names_a_line():
+    text = MERGE_BASE + "  tab: {<<: *b, colour: red}\n"
+    with pytest.raises(ModelError) as e:
+        loads(text, "f.yaml")
+    assert e.value.location == "bodies.tab.colour"
+    assert e.value.source == f"f.yaml:{line_of(text, '^  tab:')}"
+
+
+# ---- names -----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("bad", ["q:S", "'a b'", "1st", "_x", "a.b", "'é'"])
+def test_bad_point_name_has_the_line_of_its_key(bad):
+    text = BLOCK.replace("  G:\n", f"  {bad}:\n")
+    with pytest.raises(ModelError) as e:
+        loads(text, "crank.yaml")
+    name = yaml.safe_load(bad)
+    assert e.value.location == f"points.{name}"
+    assert e.value.source == f"crank.yaml:{line_of(text, '^  ' + re.escape(bad) + ':')}"
+    assert "must start with a letter" in e.value.message
+
+
+def test_location_through_a_key_with_dots_finds_its_line(tmp_path):
+    """Study parameters are keyed by dotted paths ('points.C.at'); a problem inside one
+    is reported at its own line, not at the line of 'parameters'."""
+    from aerolink.study import load_study
+
+    text = """\
+samples: 40
+travel: {driver: roll_input, from: -10, to: 10, steps: 21}
+parameters:
+  points.C.at: {tolerance: 0.3}
+  points.C:
+    tolerance: 0.1
+  points.C.at.x:
+    tolerance: -1
+responses: ["q:aileron_r@10"]
+"""
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    with pytest.raises(ModelError) as e:
+        load_study(path)
+    assert e.value.location == "parameters.points.C.at.x.tolerance"
+    assert e.value.source == f"{path}:{line_of(text, 'tolerance: -1')}"
+
+
+# ---- study and optimisation files --------------------------------------------------------------
+
+STUDY_TEXT = """\
+# a tolerance study of the seed
+samples: 40
+seed: 3
+travel:
+  driver: roll_input
+  from: -10
+  to: 10
+  steps: 21
+parameters:
+  points.C.at: {tolerance: 0.3}
+responses: ["q:aileron_r@10"]
+"""
+
+OPT_TEXT = """\
+driver: roll_input
+variables:
+  points.C.at.x: {min: -70, max: -30}
+  points.C.at.y: {min: 2540, max: 2580}
+targets:
+  - {response: "q:aileron_r@15", value: -20}
+"""
+
+
+def _loaders():
+    from aerolink.optimize import load_opt
+    from aerolink.study import load_study
+
+    return {"study": (load_study, STUDY_TEXT), "optimize": (load_opt, OPT_TEXT)}
+
+
+@pytest.mark.parametrize("kind", ["study", "optimize"])
+def test_study_and_optimisation_files_are_read(tmp_path, kind):
+    read, text = _loaders()[kind]
+    path = tmp_path / "f.yaml"
+    path.write_text(text)
+    f = read(path)
+    if kind == "study":
+        assert (f.samples, f.travel.driver, f.travel.from_, f.travel.steps) == (40, "roll_input", -10.0, 21)
+    else:
+        assert f.variables["points.C.at.y"].max == 2580.0 and f.targets[0].value == -20.0
+
+
+@pytest.mark.parametrize("kind", ["study", "optimize"])
+def test_study_file_not_utf8(tmp_path, kind):
+    read, text = _loaders()[kind]
+    path = tmp_path / "latin1.yaml"
+    raw = text.replace("roll_input", "roll_\xefnput").encode("latin-1")
+    path.write_bytes(raw)
+    with pytest.raises(ModelError) as e:
+        read(path)
+    line = raw[:raw.index(b"\xef")].count(b"\n") + 1
+    assert e.value.source == f"{path}:{line}"
+    assert "cannot read the file" in e.value.message and "UTF-8" in e.value.message
+
+
+@pytest.mark.parametrize("kind", ["study", "optimize"])
+def test_study_file_missing_directory_empty(tmp_path, kind):
+    read, _ = _loaders()[kind]
+    for path, fragment in [(tmp_path / "nothere.yaml", "no such file"), (tmp_path, "directory"),
+                           (tmp_path / "empty.yaml", "empty")]:
+        if path.name == "empty.yaml":
+            path.write_text("# nothing yet\n")
+        with pytest.raises(ModelError) as e:
+            read(path)
+        assert e.value.source == str(path) and fragment in e.value.message, str(e.value)
+
+
+@pytest.mark.parametrize("kind, old, new, location, pattern", [
+    ("study", "steps: 21", "steps: 1", "travel.steps", r"steps: 1"),
+    ("study", "  to: 10\n", "", "travel.to", r"^travel:"),
+    ("study", "seed: 3", "seed: 3\ncolour: red", "colour", r"^colour"),
+    ("study", "{tolerance: 0.3}", "{tolerance: 0.3, distribution: lognormal}", "parameters.points.C.at",
+     r"points\.C\.at:"),
+    ("optimize", "{min: 2540, max: 2580}", "{min: 2580, max: 2540}", "variables.points.C.at.y", r"points\.C\.at\.y:"),
+    ("optimize", "value: -20}", "value: twenty}", "targets.0.value", r"value: twenty"),
+    ("optimize", "driver: roll_input", "driver: 'roll input'", "driver", r"^driver"),
+])
+def test_study_file_errors_have_file_and_line(tmp_path, kind, old, new, location, pattern):
+    read, text = _loaders()[kind]
+    assert old in text
+    text = text.replace(old, new)
+    path = tmp_path / "f.yaml"
+    path.write_text(text)
+    with pytest.raises(ModelError) as e:
+        read(path)
+    assert e.value.location == location, str(e.value)
+    assert str(e.value).startswith(f"{path}:{line_of(text, pattern)}: {location}: "), str(e.value)
+
+
+def test_study_file_syntax_error_has_its_line(tmp_path):
+    from aerolink.study import load_study
+
+    text = STUDY_TEXT.replace("responses: [", "responses: [[")
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    with pytest.raises(ModelError) as e:
+        load_study(path)
+    assert e.value.source.startswith(f"{path}:")
+    assert "YAML syntax error" in e.value.message
+
+
+# ---- writing a changed model back into its file ------------------------------------------------
+
+def _comments(text: str) -> list[str]:
+    """The comments of a file, as written (a '#' after a space, to the end of the line)."""
+    return [m.group(0) for m in re.finditer(r"(?:^|(?<=\s))#.*$", text, flags=re.M)]
+
+
+def _changed(d: dict, path: tuple, value) -> dict:
+    """A deep copy of `d` with the entry at `path` set to `value`."""
+    d = copy.deepcopy(d)
+    _get(d, path[:-1])[path[-1]] = value
+    return d
+
+
+def test_update_text_keeps_comments_of_the_seed():
+    m = load(SEED)
+    d = m.to_dict()
+    d["constraints"]["CD"]["length"] = 655.25                       # a rod the file leaves at its design length
+    d["points"]["C"]["at"] = [-50.5, 2561.284, -120.0]
+    d["bodies"]["aileron_r"]["joint"]["axis"] = [0.0, 1.0, 0.01]
+    new = model_from_dict(d)
+    text = update_text(SEED_TEXT, new)
+    assert loads(text) == new
+    assert _comments(text) == _comments(SEED_TEXT) and len(_comments(SEED_TEXT)) > 10
+    assert yaml.safe_load(text)["constraints"]["CD"] == {"type": "rod", "between": ["C", "D"], "length": 655.25}
+    # defaults the file leaves out stay out
+    assert "restitution" not in text and "offset" not in text
+
+
+def test_update_text_changes_only_the_changed_lines():
+    """In a block-style file every other line is kept byte for byte."""
+    import difflib
+
+    m = loads(BLOCK)
+    d = m.to_dict()
+    d["constraints"]["link"]["length"] = 2.125
+    d["points"]["P"]["at"] = [1.0, 0.0, 0.25]
+    new = model_from_dict(d)
+    text = update_text(BLOCK, new)
+    assert loads(text) == new
+    changed = [ln for ln in difflib.ndiff(BLOCK.splitlines(), text.splitlines()) if ln[:1] in "+-"]
+    assert changed == ["-     at: [1, 0, 0]", "+     at: [1, 0, 0.25]", "-     length: 2", "+     length: 2.125"]
+
+
+def test_update_text_adds_and_removes_keys():
+    m = loads(BLOCK)
+    d = m.to_dict()
+    del d["constraints"]["link"]["length"]                          # back to the design distance, 2
+    d["bodies"]["crank"]["joint"] |= {"min": -30.0, "max": 30.0}     # new keys
+    d["points"]["Q"] = {"body": "crank", "at": [0.5, 0.0, 0.0]}        # a new entry
+    new = model_from_dict(d)
+    text = update_text(BLOCK, new)
+    assert loads(text) == new
+    assert "length: 2\n" not in text and _comments(text) == _comments(BLOCK)
+
+
+@pytest.mark.parametrize("value", [1e-20, 1e16, -2.5e-300, 0.1 + 0.2])
+def test_update_text_writes_floats_yaml_reads_back(value):
+    """ruamel.yaml writes 1e-20, which YAML 1.1 (PyYAML, the reader) takes for a string."""
+    d = loads(BLOCK).to_dict()
+    d["points"]["P"]["at"] = [1.0, value, 0.0]
+    new = model_from_dict(d)
+    assert loads(update_text(BLOCK, new)).points["P"].at == (1.0, value, 0.0)
+
+
+@pytest.mark.parametrize("name", ["yes", "on", "null", "1:30", "x # y", "a: b", ""])
+def test_update_text_quotes_strings_yaml_would_misread(name):
+    d = loads(BLOCK).to_dict() | {"name": name}
+    new = model_from_dict(d)
+    assert loads(update_text(BLOCK, new)).name == name
+
+
+ALIASED = """\
+# hinges share an axis and an origin
+units: {length: m}
+bodies:
+  a: &hinge {joint: {type: revolute, parent: ground, origin: &o [0, 0, 0], axis: &z [0, 0, 1]}}  # first
+  b: {joint: {type: revolute, parent: a, origin: [1, 0, 0], axis: *z}}
+  c: {<<: *hinge}
+points:
+  P: {body: b, at: [2, 0, 0]}   # tip
+  G: {body: ground, at: *o}
+"""
+
+
+@pytest.mark.parametrize("path, value", [
+    (("bodies", "a", "joint", "origin"), [0.5, 0.0, 0.0]),      # inside a mapping merged into 'c'
+    (("bodies", "b", "joint", "axis"), [0.0, 1.0, 0.0]),         # an alias of a's axis
+    (("bodies", "c", "joint", "origin"), [0.0, 0.0, 3.0]),       # inside the merged mapping
+    (("points", "G", "at"), [0.0, 0.0, 7.0]),                    # an alias of a's origin
+])
+def test_update_text_changes_one_use_of_a_shared_value(path, value):
+    m = loads(ALIASED)
+    new = model_from_dict(_changed(m.to_dict(), path, value))
+    text = update_text(ALIASED, new)
+    assert loads(text) == new                                     # the other uses keep their value
+    assert "# tip" in text and "# hinges share" in text
+
+
+def test_update_text_of_an_unchanged_model_is_the_text_itself():
+    assert update_text(BLOCK, loads(BLOCK)) == BLOCK
+    assert loads(update_text(SEED_TEXT, load(SEED))) == load(SEED)
+
+
+def test_update_text_refuses_a_text_that_is_not_a_model():
+    with pytest.raises(ModelError):
+        update_text("bodies: {}\n", loads(BLOCK))
+
+
+NUM = st.floats(-1e4, 1e4, allow_nan=False, allow_infinity=False)
+
+
+@FUZZ
+@given(valid_model_dicts(), st.data())
+def test_update_text_round_trips_generated_changes(data, draw):
+    """A file with comments, its numbers changed at random: the written text reads back as
+    the changed model and keeps every comment."""
+    m = model_from_dict(copy.deepcopy(data))
+    plain = dumps(m)
+    text = "".join(f"# before {ln.split(':')[0]}\n{ln}\n" if not ln.startswith(" ") else ln + "\n"
+                   for ln in plain.splitlines())
+    assume(yaml.safe_load(text) == yaml.safe_load(plain))
+    d = m.to_dict()
+    for p in d.get("points", {}).values():
+        if draw.draw(st.booleans()):
+            p["at"] = draw.draw(st.lists(NUM, min_size=3, max_size=3))
+    for c in d.get("constraints", {}).values():
+        if c["type"] == "rod" and draw.draw(st.booleans()):
+            c["length"] = draw.draw(st.floats(1e-3, 1e4))
+    for b in d["bodies"].values():
+        if "origin" in b["joint"] and draw.draw(st.booleans()):
+            b["joint"]["origin"] = draw.draw(st.lists(NUM, min_size=3, max_size=3))
+    try:
+        new = model_from_dict(d)
+    except ModelError:
+        assume(False)
+    out = update_text(text, new)
+    assert loads(out) == new
+    assert _comments(out) == _comments(text)

@@ -19,6 +19,7 @@ import yaml
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.representer import RoundTripRepresenter
+from ruamel.yaml.scalarfloat import ScalarFloat
 
 from .errors import ModelError
 from .model import Model, error_from_validation, model_from_dict
@@ -49,23 +50,54 @@ class _Loader(yaml.SafeLoader):
                 node.start_mark) from None
 
     def flatten_mapping(self, node):
-        # The keys written in a mapping are checked before '<<' merges other mappings'
-        # keys into it: a written key overrides a merged one (YAML merge semantics), and
-        # only a key written twice is a duplicate.  PyYAML flattens a merged mapping in
-        # place, so each mapping is checked once, before its first flattening.
+        """Resolve the '<<' merge keys of a mapping node in place, as YAML's merge key
+        says: a key written in the mapping wins over a merged one, and among merged
+        mappings the first that holds a key wins.
+
+        PyYAML's own flattening (6.0.4) keeps the first of two equal keys by the
+        identity of their text, so which one wins depends on string interning; and
+        its duplicate check would have to run after it, when merged keys look like
+        duplicates of written ones.  Here the written keys are checked first, and
+        each mapping is flattened once (a merged mapping is flattened by its first user).
+        """
         if id(node) in self._flattened:
             return
         self._flattened.add(id(node))
+        for key_node, _ in node.value:
+            if key_node.tag == _VALUE_TAG:     # '=' is a plain key to a safe loader
+                key_node.tag = "tag:yaml.org,2002:str"
         _check_keys(self, node)
-        super().flatten_mapping(node)
+        merged, written = [], []
+        for key_node, value_node in node.value:
+            if key_node.tag != _MERGE_TAG:
+                written.append((key_node, value_node))
+                continue
+            sources = value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]
+            for source in sources:
+                if not isinstance(source, yaml.MappingNode):
+                    raise yaml.constructor.ConstructorError(
+                        "while constructing a mapping", node.start_mark,
+                        f"expected a mapping or a list of mappings to merge, but found {source.id}",
+                        source.start_mark)
+                self.flatten_mapping(source)
+                merged.extend(source.value)
+        if not merged:
+            return
+        pairs: dict[Any, tuple] = {}
+        for key_node, value_node in merged:
+            pairs.setdefault(self.construct_object(key_node, deep=True), (key_node, value_node))
+        for key_node, value_node in written:
+            pairs[self.construct_object(key_node, deep=True)] = (key_node, value_node)
+        node.value = list(pairs.values())
 
 
 def _check_keys(loader: _Loader, node: yaml.MappingNode) -> None:
+    """Refuse a key written twice in a mapping, or one that is not a plain scalar."""
     seen: dict[Any, int] = {}
     for key_node, _ in node.value:
         if key_node.tag == _MERGE_TAG:
             continue
-        key = key_node.value if key_node.tag == _VALUE_TAG else loader.construct_object(key_node, deep=True)
+        key = loader.construct_object(key_node, deep=True)
         if not isinstance(key, (str, int, float, bool)) and key is not None:
             raise yaml.MarkedYAMLError(problem=f"a key must be a plain name, not a {type(key).__name__}",
                                        problem_mark=key_node.start_mark)
@@ -256,7 +288,15 @@ def _represent_str(rep, s: str):
     return RoundTripRepresenter.represent_str(rep, s)
 
 
+def _represent_scalar_float(rep, v):
+    # a float read from the file, written as it was, unless ruamel.yaml's rewriting
+    # of its digits would change it (it does for some tiny values: 8.670011062908215e-253)
+    node = RoundTripRepresenter.represent_scalar_float(rep, v)
+    return node if yaml.safe_load(node.value) == v else _represent_float(rep, float(v))
+
+
 _Representer.add_representer(float, _represent_float)
+_Representer.add_representer(ScalarFloat, _represent_scalar_float)
 _Representer.add_representer(str, _represent_str)
 
 
