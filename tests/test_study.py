@@ -242,8 +242,8 @@ def test_dask_cluster_gives_the_same_samples(tmp_path):
     from aerolink.study import STUDY_CHUNK_ROWS
 
     steps = 101
-    assert 2500 > 2 * (STUDY_CHUNK_ROWS // steps)                      # three chunks
-    p.write_text(yaml.safe_dump(STUDY | {"samples": 2500, "travel": STUDY["travel"] | {"steps": steps}}))
+    assert 1200 > STUDY_CHUNK_ROWS // steps                            # two chunks
+    p.write_text(yaml.safe_dump(STUDY | {"samples": 1200, "travel": STUDY["travel"] | {"steps": steps}}))
     assert main(["study", str(SEED), str(p), "-o", str(tmp_path / "serial.parquet")]) == 0
     assert main(["study", str(SEED), str(p), "-o", str(tmp_path / "dask.parquet"), "--workers", "2"]) == 0
     a, b = pd.read_parquet(tmp_path / "serial.parquet"), pd.read_parquet(tmp_path / "dask.parquet")

@@ -294,15 +294,12 @@ model of its own and solved by :func:`aerolink.statics.loads` (about 5 ms a samp
 
 
 def _base_dict(model) -> dict:
-    """The model as plain data with every rod length and spring free length explicit
-    (their nominal values), so that a moved point moves a hole, not a rod."""
+    """The model as plain data with every rod length explicit (its nominal value), so
+    that a moved point moves a hole, not a rod."""
     base = model.to_dict()
     for rod, c in base["constraints"].items():
         if c["type"] == "rod":
             c["length"] = model.rod_length(rod)
-    for el in base.get("elements", {}).values():
-        if el["type"] == "spring" and el.get("free_length") is None:
-            el["free_length"] = model.design_distance(*el["between"])
     return base
 
 
