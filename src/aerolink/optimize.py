@@ -79,7 +79,7 @@ class ResponseTarget(_Response):
 
 
 class ResponseLimit(_Response):
-    """An inequality constraint: ``min <= response <= max`` (either bound may be left out)."""
+    """An inequality constraint: ``min <= response <= max`` (one bound may be left out)."""
 
     min: Num | None = None
     max: Num | None = None
