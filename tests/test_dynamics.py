@@ -441,3 +441,23 @@ def test_a_run_of_one_sample_is_the_initial_state(tmp_path):
     model = str(EXAMPLES / "iftomm" / "a01_pendulum.yaml")
     assert main(["dynamics", model, "--t-end", "0", "--dt", "0.1", "-o", str(tmp_path / "d.csv")]) == 0
     assert main(["inverse", model, "--t-end", "0", "--dt", "0.1"]) == 0
+
+
+@pytest.mark.parametrize("route", ["auto", "general"])
+def test_a_massless_crank_stalls_where_the_rocker_turns_back(route):
+    """The crank without mass, gravity off, a constant torque: at the rocker's extreme (crank
+    and coupler folded, |OB| = coupler - crank) the crank moves no mass and its acceleration is
+    unbounded.  Closed form: B on the rocker's circle at |OB| = 2.50799 - 0.6 m from the crank
+    pivot, the crank pointing away from B: q = phi + pi/2 with cos phi by the law of cosines."""
+    import re
+
+    d = crank_rocker({"type": "constant", "value": 5.0}).to_dict()
+    d["bodies"]["crank"] = {k: v for k, v in d["bodies"]["crank"].items() if k not in ("mass", "com", "inertia")}
+    d["gravity"] = [0, 0, 0]
+    d["initial"] = {"crank": {"q": 0.0, "qd": 2.0}}
+    with pytest.raises(al.SolveError, match="the independent coordinate drive moves no mass") as e:
+        Dynamics(al.model_from_dict(d), route).run(np.linspace(0, 3, 31))
+    coupler, rocker = np.hypot(2.3, 1.0), np.hypot(0.3, 1.6)
+    ob = coupler - 0.6
+    q = np.arccos((ob ** 2 + 2.0 ** 2 - rocker ** 2) / (2 * ob * 2.0)) + np.pi / 2
+    assert np.isclose(float(re.search(r"drive = ([-+.\de]+)", str(e.value)).group(1)), q, atol=2e-5)

@@ -29,7 +29,12 @@ velocity in the joint coordinates.
 - Natural frequencies: ``det(K - w^2 M) = 0`` in the independent coordinates
   about a position, with ``K = -dQ_r/dz`` by central differences of the
   reduced generalized force (step 1e-6 of the coordinate's unit in rad or
-  model length).
+  model length): the tangent stiffness, so a torsion spring inside its free
+  play adds none (the result warns of it).
+- The reduced mass matrix must be positive definite at the start of a run
+  and at the position of the modes (:meth:`Dynamics.check_mass`): a
+  coordinate that moves no mass is bad input, named.  Inverse dynamics needs
+  no mass (the motion is prescribed).
 
 Units: masses in ``units.mass``, lengths in the model unit, gravity in model
 length per s^2, forces in ``units.force``: inertia terms are converted to the
@@ -379,32 +384,41 @@ class Dynamics:
         combination of them, that moves no mass has no acceleration defined by the
         forces.  Singular: an eigenvalue below MASS_RTOL times the largest, with the
         length coordinates scaled by the model's size (every entry a mass x length^2)."""
-        idx = list(range(self.k)) if which is None else list(which)
-        if not idx:
+        if which is not None and not len(which) or not self.k:
             return
         if not self.bodies:
             raise ModelError("bodies", "the model has no mass: give the moving bodies a 'mass' (with 'com' and "
                              "'inertia') for forward dynamics and modes")
+        what = self._massless(Mr, MASS_RTOL, which)
+        if what:
+            raise ModelError("bodies", f"{what}; its acceleration is undefined (singular reduced mass matrix, "
+                             f"relative tolerance {MASS_RTOL:g}): give the bodies it moves a 'mass' (and 'inertia')")
+
+    def _massless(self, Mr, rtol: float, which=None) -> str | None:
+        """What moves no mass in Mr (k, k) on the coordinates `which` (default all): an
+        eigenvalue at most rtol times the largest, or than the bodies' sum of m size^2
+        + trace I (length coordinates scaled by the model's size, so that every entry
+        is a mass x length^2), named by the coordinates taking part; None if none does."""
+        idx = list(range(self.k)) if which is None else list(which)
         size = self.model.size()
         s = np.array([1.0 if self.model.driver_is_angle(self.cm.driver_names[i]) else size for i in idx])
         A = Mr[np.ix_(idx, idx)] * np.outer(s, s)
         lam, vec = np.linalg.eigh(0.5 * (A + A.T))
         top = max(lam[-1], 0.0)
-        small = lam <= MASS_RTOL * top
+        # against the largest, and the model's own scale for one coordinate
+        scale = self.unit * sum(m * size * size + np.trace(I) for _, m, _, I in self.bodies)
+        small = lam <= rtol * max(top, scale)
         if not small.any():
-            return
+            return None
         # a coordinate takes part where its unit vector reaches into the null space
         part = np.linalg.norm(vec[:, small], axis=1) > 1e-3
         who = ", ".join(self._label(idx[i]) for i in np.flatnonzero(part))
         if top == 0.0:
-            what = f"the independent coordinate(s) {who} move no mass"
-        elif part.sum() == 1:
-            what = f"the independent coordinate {who} moves no mass (reduced mass {lam[0]:.3g} against {top:.3g})"
-        else:
-            what = (f"a combination of the independent coordinates {who} moves no mass (reduced mass "
-                    f"{lam[0]:.3g} against {top:.3g})")
-        raise ModelError("bodies", f"{what}; its acceleration is undefined (singular reduced mass matrix, "
-                         f"relative tolerance {MASS_RTOL:g}): give the bodies it moves a 'mass' (and 'inertia')")
+            return f"the independent coordinate(s) {who} move no mass"
+        ref = f"(reduced mass {lam[0]:.3g} against {max(top, scale):.3g})"
+        if part.sum() == 1:
+            return f"the independent coordinate {who} moves no mass {ref}"
+        return f"a combination of the independent coordinates {who} moves no mass {ref}"
 
     def _dead_centre(self, op, z) -> ToggleError:
         rod = self.cm.rod_names[self.kin.program.ops[op, 3]]
@@ -506,10 +520,11 @@ class Dynamics:
             return self._result([(times, y[:, None], None)], stops, ([], []))
         stick = STICK * np.where(cm.is_angle, 1.0, self.model.size())
         t, stuck, segments, impacts = times[0], None, [], 0
+        trace = [None, None]                        # the last state the segment's integrand evaluated
         while True:
             todo = times[times > t] if segments else times[times >= t]
-            failure = []
-            rhs, q_of, multiplier = self._integrand(stuck, stops, eq_at, failure)
+            failure, trace[:] = [], [None, None]
+            rhs, q_of, multiplier = self._integrand(stuck, stops, eq_at, failure, trace)
             events = []
             for i, (j, bound, side, _, _) in enumerate(stops):
                 if i != stuck:
@@ -528,7 +543,7 @@ class Dynamics:
             except SolveError as e:
                 raise SolveError(f"forward dynamics stopped: {e}", e.constraint, e.at) from None
             if sol.status < 0:
-                raise SolveError(f"forward dynamics stopped: {sol.message}")
+                raise self._stalled(sol.message, trace, guess[0])
             segments.append((sol.t, np.reshape(sol.y, (len(y), -1)), stuck))
             if sol.status == 0:
                 break
@@ -555,6 +570,24 @@ class Dynamics:
             stuck = which if rebound == 0.0 else None
         return self._result(segments, stops, seen)
 
+    def _stalled(self, message: str, trace, guess) -> SolveError:
+        """The integrator's failure; where the last state it tried moves (almost) no mass
+        (an unbounded acceleration, e.g. a massless crank driving a rocker at its
+        extreme), that instead."""
+        t, y = trace
+        if t is not None:
+            k = self.k
+            try:
+                Mr = self.equations(t, y[:k], y[k:2 * k], guess).Mr
+            except SolveError:
+                Mr = None
+            what = None if Mr is None else self._massless(Mr, 1e-6)
+            if what:
+                at = ", ".join(f"{d} = {v:.6g}" for d, v in zip(self.cm.driver_names, y[:k] / self.cm.driver_scale))
+                return SolveError(f"forward dynamics stopped at t = {t:.6g} s ({at}): {what} there, so its "
+                                  "acceleration is unbounded; give the bodies it moves a 'mass'", at=float(t))
+        return SolveError(f"forward dynamics stopped: {message}")
+
     def _beyond(self, e: SolveError, t: float, failure: list) -> np.ndarray:
         """NaN rates for a trial state the linkage cannot take; once the integrator has
         closed in on the dead centre (a good state within 1e-9 s), the error itself."""
@@ -578,11 +611,12 @@ class Dynamics:
         x = np.linalg.solve(K, np.concatenate([eq.Fr, [-eq.b[held]]]))
         return x[:k], -x[k]
 
-    def _integrand(self, stuck, stops, eq_at, failure):
+    def _integrand(self, stuck, stops, eq_at, failure, last):
         """rhs(t, y), q_of(t, y) and multiplier(t, y) for one segment of the integration:
         the compiled route in one call per evaluation, else the general equations.  A
         state the linkage cannot take (beyond a dead centre) gives NaN rates, so that
-        the integrator rejects the step; failure keeps the error and the last good (t, y)."""
+        the integrator rejects the step; failure keeps the error and the last good (t, y),
+        and last [t, y] the last state evaluated."""
         c, k = self.compiled, self.k
         held = None if stuck is None else stops[stuck][0]
         if c is None:
@@ -592,13 +626,13 @@ class Dynamics:
                 except SolveError as e:     # a trial state beyond a dead centre: the step is rejected
                     return self._beyond(e, t, failure)
                 failure[1:] = [(t, y)]
+                last[0], last[1] = t, y
                 zdd, _ = self._accelerations(eq, held)
                 return np.concatenate([y[k:2 * k], zdd, [eq.power_dissipated, eq.power_applied]])
 
             return rhs, lambda t, y: eq_at(t, y).q, lambda t, y: self._accelerations(eq_at(t, y), held)[1]
         laws = any(f is not None for f in self.forces)
         zero = np.zeros(k)
-        last = [None, None]
 
         def rhs(t, y):
             yd = c.derivative(y, self.force_laws(t) if laws else zero, -1 if held is None else held)
