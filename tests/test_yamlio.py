@@ -398,9 +398,9 @@ def test_round_trip_generated_models(data):
 
 # ---- fuzzing: malformed files end in ModelError -------------------------------------------
 
-# printable text only: a control character in a key or a name is echoed raw into the message
-# (a multi-line error); that corner is noted in the report, not fuzzed
-TEXT = st.text(st.characters(exclude_categories=("Cc", "Cs")), max_size=8)
+# any text but lone surrogates (which no file can hold): control characters in a key or a
+# name must come out escaped, the message on one line
+TEXT = st.text(st.characters(exclude_categories=("Cs",)), max_size=8)
 
 JUNK = st.one_of(
     st.none(), st.booleans(),
@@ -931,6 +931,15 @@ def test_update_text_quotes_strings_yaml_would_misread(name):
     d = loads(BLOCK).to_dict() | {"name": name}
     new = model_from_dict(d)
     assert loads(update_text(BLOCK, new)).name == name
+
+
+@pytest.mark.parametrize("name", ["yes", "on", "Off", "null", "true", "n"])
+def test_update_text_quotes_new_keys_yaml_would_misread(name):
+    """A new point named 'yes' is a key YAML 1.1 reads unquoted as a boolean."""
+    d = loads(BLOCK).to_dict()
+    d["points"][name] = {"body": "crank", "at": [0.5, 0.0, 0.0]}
+    new = model_from_dict(d)
+    assert loads(update_text(BLOCK, new)) == new
 
 
 ALIASED = """\

@@ -14,6 +14,10 @@ Conventions
   origins and axes are all given in global coordinates at the design position.
 - Lengths are in ``units.length`` (mm, m, in), angles in ``units.angle``
   (deg, rad), times in s, frequencies in Hz.
+- Names (bodies and the ground, points, constraints, drivers, surfaces, loads,
+  elements) are identifiers: a letter, then letters, digits, ``_`` and ``-``,
+  so that they read the same in a dotted location, a response column and a
+  YAML file.
 - A rod driver's value is the rod's extension from its nominal length (its
   ``length``, or the design distance), so every driver is zero at the design
   position.

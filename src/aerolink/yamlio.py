@@ -176,12 +176,11 @@ def _line_of(node, location: str) -> int:
     rest = location
     while rest:
         if isinstance(node, yaml.MappingNode):
-            # a key may itself hold dots; the longest key that fits wins, and the last
-            # of equal keys (a written key after the ones a merge brought in)
+            # a key may itself hold dots (a study's 'points.C.at'): the longest key that fits
             hit = None
             for k, v in node.value:
                 if isinstance(k, yaml.ScalarNode) and (rest == k.value or rest.startswith(k.value + ".")):
-                    if hit is None or len(k.value) >= len(hit[0].value):
+                    if hit is None or len(k.value) > len(hit[0].value):
                         hit = (k, v)
             if hit is None:
                 break
