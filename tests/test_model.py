@@ -523,3 +523,22 @@ def test_rod_driver_and_every_motion_type(seed_data):
     assert m.driver_unit("roll_input") == "deg" and m.driver_unit("act") == "mm"
     d["drivers"] = {"hold": {"coordinate": "stick", "motion": {"type": "constant", "value": 3}}}
     assert model_from_dict(d).drivers["hold"].motion.value == 3.0
+
+
+# ---- messages stay short ---------------------------------------------------------------
+
+@pytest.mark.parametrize("path, value, fragment", [
+    (["points", "A", "at"], list(range(1000)), "3-vector"),
+    (["points", "A", "body"], "x " * 2500, "name"),
+    (["units", "length"], "m" * 5000, "is not one of"),
+    (["bodies", "stick", "joint", "type"], "h" * 5000, "unknown type"),
+    (["drivers", "roll_input", "motion", "amplitude"], [[[[[1]]]]] * 100, "number"),
+])
+def test_a_huge_value_is_quoted_short(seed_data, path, value, fragment):
+    """A value quoted in a message is cut to a few dozen characters, whatever its size."""
+    d = copy.deepcopy(seed_data)
+    _set(path, value)(d)
+    with pytest.raises(ModelError) as e:
+        model_from_dict(d)
+    assert fragment in e.value.message
+    assert len(e.value.message) < 300, e.value.message

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import re
+import reprlib
 from typing import Annotated
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict
@@ -34,9 +35,20 @@ class FrozenDict(dict):
         return (FrozenDict, (dict(self),))
 
 
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel, _SHORT.maxstring, _SHORT.maxother, _SHORT.maxlong = 3, 60, 60, 40
+_SHORT.maxlist = _SHORT.maxtuple = _SHORT.maxdict = _SHORT.maxset = 6
+
+
+def show(v) -> str:
+    """A value quoted in a message, shortened: a file's whole subtree or a
+    400-digit number does not belong on the user's one line."""
+    return _SHORT.repr(v)
+
+
 def _real(v):
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"must be a number, got {v!r}")
+        raise ValueError(f"must be a number, got {show(v)}")
     try:
         v = float(v)
     except OverflowError:
@@ -54,7 +66,7 @@ def _positive(v):
 
 def _vec3(v):
     if not isinstance(v, (list, tuple)) or len(v) != 3:
-        raise ValueError(f"must be a 3-vector [x, y, z], got {v!r}")
+        raise ValueError(f"must be a 3-vector [x, y, z], got {show(v)}")
     try:
         return tuple(_real(x) for x in v)
     except ValueError as e:
@@ -75,11 +87,11 @@ def _name(v):
     """A name of the model (body, point, constraint, ...): an identifier, so that it
     reads the same in a dotted location, a response column and a YAML file."""
     if isinstance(v, bool) or v is None:
-        raise ValueError(f"must be a name, got {v!r} (quote it: YAML reads yes/no/on/off/null unquoted as booleans or null)")
+        raise ValueError(f"must be a name, got {show(v)} (quote it: YAML reads yes/no/on/off/null unquoted as booleans or null)")
     if not isinstance(v, str) or not v:
-        raise ValueError(f"must be a name, got {v!r}")
+        raise ValueError(f"must be a name, got {show(v)}")
     if not _NAME.fullmatch(v):
-        raise ValueError(f"{NAME_RULE}, got {v!r}")
+        raise ValueError(f"{NAME_RULE}, got {show(v)}")
     return v
 
 

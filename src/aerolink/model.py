@@ -35,7 +35,7 @@ from typing import Annotated, Any, Literal, Union
 import numpy as np
 from pydantic import BeforeValidator, Field, ValidationError, field_validator, model_validator
 
-from ._schema import Axis, FrozenDict, Name, Num, PosNum, Strict, Vec3, _real
+from ._schema import Axis, FrozenDict, Name, Num, PosNum, Strict, Vec3, _real, show
 from .errors import ModelError
 from .motion import Motion
 from .units import ANGLE_UNITS
@@ -112,7 +112,7 @@ class Body(Strict):
     @classmethod
     def _six(cls, v):
         if v is not None and (not isinstance(v, (list, tuple)) or len(v) != 6):
-            raise ValueError(f"must be [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], got {v!r}")
+            raise ValueError(f"must be [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], got {show(v)}")
         return tuple(v) if v is not None else v
 
     @model_validator(mode="after")
@@ -140,7 +140,7 @@ class Point(Strict):
 def _two(v, what: str) -> tuple:
     """A list or tuple of two entries, as a tuple (before the names are checked)."""
     if not isinstance(v, (list, tuple)) or len(v) != 2:
-        raise ValueError(f"must be {what}, got {v!r}")
+        raise ValueError(f"must be {what}, got {show(v)}")
     return tuple(v)
 
 
@@ -610,15 +610,15 @@ def _message(err: dict) -> str:
         return "missing required key"
     if kind == "union_tag_invalid":
         ctx = err.get("ctx", {})
-        return f"unknown type {ctx.get('tag')!r} (expected one of {ctx.get('expected_tags')})"
+        return f"unknown type {show(ctx.get('tag'))} (expected one of {ctx.get('expected_tags')})"
     if kind == "union_tag_not_found":
         return "missing required key 'type'"
     if kind == "literal_error":
-        return f"{err['input']!r} is not one of {err['ctx']['expected']}"
+        return f"{show(err['input'])} is not one of {err['ctx']['expected']}"
     if kind in ("model_type", "dict_type", "model_attributes_type"):
         return f"must be a mapping, got {type(err['input']).__name__}"
     if kind == "string_type":
-        return f"must be a string, got {err['input']!r}"
+        return f"must be a string, got {show(err['input'])}"
     if kind == "too_short":
         return f"needs at least {err['ctx']['min_length']} items"
     msg = err["msg"]

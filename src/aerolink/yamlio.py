@@ -21,6 +21,7 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.representer import RoundTripRepresenter
 from ruamel.yaml.scalarfloat import ScalarFloat
 
+from ._schema import show
 from .errors import ModelError
 from .model import Model, error_from_validation, model_from_dict
 
@@ -102,7 +103,7 @@ def _check_keys(loader: _Loader, node: yaml.MappingNode) -> None:
             raise yaml.MarkedYAMLError(problem=f"a key must be a plain name, not a {type(key).__name__}",
                                        problem_mark=key_node.start_mark)
         if key in seen:
-            raise yaml.MarkedYAMLError(problem=f"duplicate key {key!r} (first defined on line {seen[key] + 1})",
+            raise yaml.MarkedYAMLError(problem=f"duplicate key {show(key)} (first defined on line {seen[key] + 1})",
                                        problem_mark=key_node.start_mark)
         seen[key] = key_node.start_mark.line
 
