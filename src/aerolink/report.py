@@ -43,7 +43,9 @@ def _fmt(v) -> str:
 
 
 def _figure_html(fig, div_id: str) -> str:
-    return fig.to_html(full_html=False, include_plotlyjs=False, div_id=div_id, config={"responsive": True})
+    """A plotly div; an animation waits for its Play button (plotly.py would start it)."""
+    return fig.to_html(full_html=False, include_plotlyjs=False, div_id=div_id, config={"responsive": True},
+                       auto_play=False)
 
 
 def _t(text) -> str:
@@ -159,7 +161,7 @@ FOVY = math.pi / 4
 """plotly.js's vertical field of view in its perspective 3-D scenes."""
 
 
-def _eye(half, direction, up, margin: float = 0.85) -> np.ndarray:
+def _eye(half, direction, up, margin: float = 0.75) -> np.ndarray:
     """The camera eye (scene units, looking at the box centre along -direction) at
     which every corner of a box of half sizes `half` about the origin lies within
     `margin` of the viewport: for a corner c, its depth is r - c.d and its offsets
@@ -276,10 +278,12 @@ def _linkage_figure(kin: Kinematics, res):
         return out
 
     up = np.asarray(model.up, float) / np.linalg.norm(model.up)
-    a, b = _horizontal(up)
-    direction = 0.8 * a + 0.45 * b + 0.5 * up          # above the linkage, from an oblique side
     everything = np.concatenate([X.reshape(-1, 3), origins.reshape(-1, 3)])
     lo, hi = _box(everything)
+    a, b = _horizontal(up)
+    if np.abs(a) @ (hi - lo) > np.abs(b) @ (hi - lo):
+        a, b = b, a                                     # b: the longer horizontal extent, across the screen
+    direction = 0.8 * a + 0.45 * b + 0.5 * up          # from above and mostly across the longer extent
     views = [("whole linkage", _view(lo, hi, direction, up)), ("plan view", _view(lo, hi, up, -a))]
     body_index = {n: i for i, n in enumerate(cm.body_names)}
     point_index = {n: i for i, n in enumerate(cm.point_names)}
