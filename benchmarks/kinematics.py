@@ -3,7 +3,7 @@
     python benchmarks/kinematics.py [--samples N] [--c-floor PATH]
 
 On the sweep stick(t) = 15 deg sin(2 pi 0.5 t), t in [0, 2] s, of
-examples/aileron.yaml this times, in one run:
+examples/aileron.yaml (its amplitude set to 15 deg, the C floor's) this times, in one run:
 
 1. aerolink closed form, ``kin.simulate(times)``, everything (q, qd, qdd and
    X, V, A of every point), best and first of --repeats runs;
@@ -14,7 +14,7 @@ examples/aileron.yaml this times, in one run:
    YAML numbers, not from aerolink;
 6. Exudyn (optional extra ``bench``), a kinematic tree closed by distance
    constraints, one static solve per load step (positions only);
-7. the plain C program ../shared/bench/limit_full.c (the floor).
+7. the plain C program benchmarks/c_floor/limit_full.c (the floor).
 
 It prints us per sample, the ratios to the C floor and to aerolink's closed
 form, the agreement checks and the machine.  A script, not a test: nothing is
@@ -42,7 +42,7 @@ import aerolink
 
 REPO = Path(__file__).resolve().parents[1]
 SEED = REPO / "examples" / "aileron.yaml"
-C_FLOOR = REPO.parent / "shared" / "bench" / "limit_full.c"
+C_FLOOR = REPO / "benchmarks" / "c_floor" / "limit_full.c"
 BODIES = ("stick", "idler", "bellcrank_r", "aileron_r", "bellcrank_l", "aileron_l")
 RODS = ("EF", "AB", "CD", "A1B1", "C1D1")
 T_CHECK = 0.5              # s: stick at +15 deg
@@ -381,8 +381,10 @@ def main(argv=None) -> int:
         pinned = True
 
     data = yaml.safe_load(SEED.read_text())
+    # the C floor's motion is fixed at 15 deg amplitude; the example file's differs (it stays inside the stops)
+    data["drivers"]["roll_input"]["motion"]["amplitude"] = 15.0
     seed = Seed(data)
-    model = aerolink.load(SEED)
+    model = aerolink.model_from_dict(data)
     N = args.samples
     times = np.linspace(0.0, 2.0, N)
     rows, checks = [], []

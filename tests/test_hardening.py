@@ -311,3 +311,38 @@ def test_a_cannot_solve_message_is_escaped():
     from aerolink.errors import SolveError
 
     assert str(SolveError("rod \x1b[2J\nover centre")) == "rod \\x1b[2J\\nover centre"
+
+
+def test_ctrl_c_on_a_dask_study_is_one_line(tmp_path, model):
+    """Ctrl-C reaches the whole process group; the local workers ignore it and the
+    command closes its cluster quietly."""
+    pytest.importorskip("distributed")
+    study = tmp_path / "study.yaml"
+    study.write_text(yaml.safe_dump(STUDY | {"samples": 2_000_000, "travel": {"driver": "roll_input", "from": -10,
+                                                                              "to": 10, "steps": 21}}))
+    out = tmp_path / "s.parquet"
+    p = subprocess.Popen([sys.executable, "-m", "aerolink.cli", "study", str(model), str(study), "-o", str(out),
+                          "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    def ignores_sigint(pid) -> bool:            # while the workers start, this process ignores Ctrl-C too
+        status = Path(f"/proc/{pid}/status").read_text()
+        mask = int(next(line.split()[1] for line in status.splitlines() if line.startswith("SigIgn:")), 16)
+        return bool(mask & (1 << (signal.SIGINT - 1)))
+
+    deadline = time.monotonic() + 180
+    while time.monotonic() < deadline and p.poll() is None:
+        children = subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True, text=True).stdout.split()
+        if len(children) >= 2 and not ignores_sigint(p.pid):
+            break
+        time.sleep(0.2)
+    time.sleep(2)
+    try:
+        assert p.poll() is None, p.communicate()
+        os.killpg(p.pid, signal.SIGINT)
+        stdout, stderr = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+    assert p.returncode == 130, stderr
+    assert "interrupted" in one_line(stderr)
+    assert not out.exists() and temporaries(tmp_path) == []

@@ -303,11 +303,14 @@ def _run(args, session) -> int:
         from .compiled import compile_model
         from .structure import analyse
 
+        from .kinematics import design_check
+
         cm = compile_model(model)
         st = analyse(cm, model)
+        design_check(model)
         solution = closedform.describe(closedform.plan(cm, st), cm)
         free = ()
-        if st.dof_with_drivers > 0:
+        if st.dof_with_drivers > 0 and not st.dead_centres:
             from .dynamics import free_coordinates
 
             free = free_coordinates(model)[1]
@@ -416,32 +419,48 @@ def _run_dynamics(args, model, session) -> int:
 
 @contextlib.contextmanager
 def _dask(args):
-    """A Dask client for --workers or --scheduler.  Local workers ignore SIGINT, so
-    that Ctrl-C reaches this process alone, which then closes the cluster."""
+    """A Dask client for --workers or --scheduler.  Local workers are started with
+    SIGINT ignored (they inherit that and keep it), so that Ctrl-C, which goes to the
+    whole process group, reaches this process alone, which then closes the cluster.
+    The price: a Ctrl-C in the few seconds while the workers start is ignored."""
     try:
         from distributed import Client, LocalCluster
     except ImportError:
         raise ModelError("--workers/--scheduler", "needs Dask: pip install -e '.[dask]'") from None
     if args.workers is not None and args.workers < 1:
         raise ModelError("--workers", f"must be at least 1, got {args.workers}")
-    cluster = None
+    import logging
+    import warnings
+
+    import dask
+
+    cluster = client = None
     try:
-        if args.workers:
-            handler = signal.signal(signal.SIGINT, signal.SIG_IGN)   # inherited by the worker processes
-            try:
-                cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None)
-            finally:
-                signal.signal(signal.SIGINT, handler)
-        client = Client(cluster if cluster is not None else args.scheduler, timeout=20)
-    except (OSError, TimeoutError, ValueError) as e:
-        if cluster is not None:
-            cluster.close()
-        raise ModelError("--scheduler", f"cannot reach the Dask scheduler ({e})") from None
-    try:
-        yield client
+        try:
+            if args.workers:
+                handler = signal.signal(signal.SIGINT, signal.SIG_IGN)    # inherited by the worker processes
+                try:
+                    with warnings.catch_warnings():
+                        # its HTTP server takes another port when another cluster holds 8787: not news
+                        warnings.filterwarnings("ignore", message="Port .* is already in use")
+                        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                                               dashboard_address=None, silence_logs=logging.ERROR)
+                finally:
+                    signal.signal(signal.SIGINT, handler)
+            client = Client(cluster if cluster is not None else args.scheduler, timeout=20)
+        except (OSError, TimeoutError, ValueError) as e:
+            raise ModelError("--scheduler", f"cannot reach the Dask scheduler ({e})") from None
+        # the drawn samples are the study's data and go to the workers once: not the misuse Dask warns of
+        with dask.config.set({"distributed.admin.large-graph-warning-threshold": "4GB"}):
+            yield client
+    except BaseException:
+        # a run cut short: the cancelled tasks' complaints while the cluster closes are not news
+        for name in ("distributed", "asyncio", "tornado"):
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+        raise
     finally:
-        client.close()
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
 
@@ -549,8 +568,11 @@ def _run_loads(args, model, session) -> int:
     lines = [f"{len(res.kinematics)} samples, {args.driver} from {args.start:g} to {args.stop:g} {unit}; "
              f"forces in {u.force}, moments in {u.force}*{u.length}",
              f"{'column':<28} {'min':>12} {'max':>12}"]
+    if getattr(res, "pilot_force", None) is not None:
+        preset = f" ({res.preset})" if res.preset else ""
+        lines.insert(1, f"pilot force {res.pilot_force:.6g} {u.force}{preset} at {args.grip}, reacted at {args.lock}")
     for name, v in cols.items():
-        if name.startswith(("effort:", "force:", "hinge_moment:", "lock:")):
+        if name.startswith(("effort:", "grip_force:", "force:", "hinge_moment:", "lock:")):
             lines.append(f"{name:<28} {v.min():>12.6g} {v.max():>12.6g}")
     session.say("\n".join(lines))
     return 0
