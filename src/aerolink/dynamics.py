@@ -63,9 +63,10 @@ fall under the spacing of doubles."""
 METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
 """scipy.integrate.solve_ivp methods forward dynamics accepts (or an OdeSolver subclass)."""
 MASS_RTOL = 1e-12
-"""A reduced mass matrix is singular where an eigenvalue is below MASS_RTOL times the
-largest (length coordinates scaled by the model's size, so that every entry is a
-mass x length^2): that combination of the independent coordinates moves no mass."""
+"""A reduced mass matrix is singular where an eigenvalue is at most MASS_RTOL times the
+largest, or times the bodies' sum of m size^2 + trace I (length coordinates scaled by
+the model's size, so that every entry is a mass x length^2): that combination of the
+independent coordinates moves no mass."""
 ATOL = 1e-3
 STICK = 1e-4
 """A rebound slower than this (rad/s, or model size per s) ends in rest on the stop."""
@@ -382,9 +383,8 @@ class Dynamics:
         """ModelError unless the reduced mass matrix Mr (k, k) is positive definite on the
         independent coordinates `which` (indices; default all): a coordinate, or a
         combination of them, that moves no mass has no acceleration defined by the
-        forces.  Singular: an eigenvalue below MASS_RTOL times the largest, with the
-        length coordinates scaled by the model's size (every entry a mass x length^2)."""
-        if which is not None and not len(which) or not self.k:
+        forces.  Singular: see MASS_RTOL."""
+        if not self.k or (which is not None and not len(which)):
             return
         if not self.bodies:
             raise ModelError("bodies", "the model has no mass: give the moving bodies a 'mass' (with 'com' and "
@@ -716,7 +716,7 @@ class Dynamics:
         free play adds none (the frequencies hold for motions within the dead band),
         and one at the band's edge half its own (the central difference straddles the
         kink); either case is in the result's ``warnings``.  Raises ModelError for bad
-        arguments, a model without freedoms, or free coordinates that move no mass."""
+        arguments, a model without freedoms, or unlocked coordinates that move no mass."""
         from scipy.linalg import eigh
 
         cm, model = self.cm, self.model
