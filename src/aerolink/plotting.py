@@ -100,10 +100,10 @@ def plot_kinematics(result, path=None):
     kinds = [k for k in (True, False) if any(bool(a) == k for a in result.is_angle)]
     fig, axes = plt.subplots(3, len(kinds), sharex=True, figsize=(8 * len(kinds), 9), layout="constrained",
                              squeeze=False)
-    same = coincident({c: result.q[:, j] for j, c in enumerate(result.coordinates)})
     for col, kind in enumerate(kinds):
         labels = quantity_labels(kind, u, result.variable, result.driver, dunit)
         cols = [j for j, a in enumerate(result.is_angle) if bool(a) == kind]
+        same = coincident({result.coordinates[j]: result.q[:, j] for j in cols})
         for i, j in enumerate(cols):
             name = result.coordinates[j]
             label = name + (f" (same as {same[name]})" if name in same else "")
@@ -198,9 +198,9 @@ def plot_dynamics(result, path=None):
     fig, axes = plt.subplots(len(kinds) + 1, 1, sharex=True, figsize=(8, 3.5 * (len(kinds) + 1)),
                              layout="constrained", squeeze=False)
     axes = axes[:, 0]
-    same = coincident({c: k.q[:, j] for j, c in enumerate(k.coordinates)})
     for ax, kind in zip(axes, kinds):
         cols = [j for j, a in enumerate(k.is_angle) if bool(a) == kind]
+        same = coincident({k.coordinates[j]: k.q[:, j] for j in cols})
         for i, j in enumerate(cols):
             name = k.coordinates[j]
             ax.plot(k.values, k.q[:, j], label=name + (f" (same as {same[name]})" if name in same else ""),

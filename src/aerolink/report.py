@@ -1,9 +1,15 @@
-"""A self-contained HTML report: model summary, structure, plots, 3-D animation, equations.
+"""Self-contained HTML reports: the model report (summary, structure, plots, 3-D
+animation, equations; :func:`report_html`) and a study's (:func:`study_html`).
 
 One file that opens in a browser with no network: plotly's JavaScript is
 embedded once, the equations are MathML (rendered natively by browsers).
 Sections that cannot be computed (a linkage that toggles inside the
-simulated time, a model without surfaces) say so instead of failing.
+simulated time, a model without surfaces) say so instead of failing.  Every
+text that comes from a file (names, titles) is escaped, in the page and in the
+plots.  Axis titles give the quantity and its unit.  The 3-D view has a menu of
+views (the whole linkage, a plan view down the model's ``up``, a close-up of
+each loop), each with its axis ranges fitted to the whole motion at equal
+scales and its camera fitted to them.
 """
 from __future__ import annotations
 
@@ -54,6 +60,10 @@ def _t(text) -> str:
     return html.escape(str(text), quote=False)
 
 
+DASHES = ("solid", "dash", "dot", "dashdot", "longdash")
+"""Line dashes cycled with the colours (plotly names)."""
+
+
 def _style(i: int) -> dict:
     """Colour and dash of the i-th curve of a plot: both cycle, so that curves lying on
     top of each other stay visible."""
@@ -61,10 +71,6 @@ def _style(i: int) -> dict:
 
     palette = plotly.colors.qualitative.Plotly
     return dict(color=palette[i % len(palette)], dash=DASHES[i % len(DASHES)])
-
-
-DASHES = ("solid", "dash", "dot", "dashdot", "longdash")
-"""Line dashes cycled with the colours (plotly names)."""
 
 
 def _legend(name: str, same: dict) -> str:
@@ -101,9 +107,9 @@ def _coordinates_figure(res, model, title: str, xlabel: str, derivatives: bool =
                         horizontal_spacing=0.08)
     units = model.units.model_dump()
     dunit = model.driver_unit(res.driver) if res.driver else None
-    same = coincident({c: res.q[:, j] for j, c in enumerate(res.coordinates)})
     for col, (kind, cols) in enumerate(kinds, start=1):
         labels = quantity_labels(kind, units, res.variable, res.driver, dunit)
+        same = coincident({res.coordinates[j]: res.q[:, j] for j in cols})
         for i, j in enumerate(cols):
             name = res.coordinates[j]
             for row, arr in enumerate((res.q, res.qd, res.qdd)[:rows], start=1):
@@ -337,10 +343,11 @@ def _samples(t_end: float, dt: float) -> np.ndarray:
     MAX_SAMPLES before anything is allocated."""
     if not (math.isfinite(t_end) and t_end > 0 and math.isfinite(dt) and 0 < dt <= t_end):
         raise ModelError("--t-end/--dt", f"need 0 < dt <= t_end, got t_end = {t_end:g}, dt = {dt:g}")
-    if t_end / dt + 1 > MAX_SAMPLES:
-        raise ModelError("--t-end/--dt", f"t_end / dt = {t_end / dt:.4g} steps; the report simulates at most "
+    steps = t_end / dt
+    if not math.isfinite(steps) or math.floor(steps + 1e-9) + 1 > MAX_SAMPLES:
+        raise ModelError("--t-end/--dt", f"t_end / dt = {steps:.4g} steps; the report simulates at most "
                          f"{MAX_SAMPLES - 1} steps (raise dt or shorten t_end)")
-    return np.arange(int(math.floor(t_end / dt + 1e-9)) + 1) * dt
+    return np.arange(math.floor(steps + 1e-9) + 1) * dt
 
 
 def report_html(model, t_end: float = 2.0, dt: float = 0.02, study=None) -> str:
