@@ -69,8 +69,9 @@ def driver_unit(result) -> str:
     sets its coordinate to the driver's value (q = value, dq/dvalue = 1), so the
     driver has that coordinate's unit; a rod driver's value is a length."""
     u = result.units
+    ok = np.isfinite(result.q).all(axis=1)             # variants that could not assemble are NaN rows
     for j in range(len(result.coordinates)):
-        if np.allclose(result.q[:, j], result.values) and np.allclose(result.qd[:, j], 1.0):
+        if ok.any() and np.allclose(result.q[ok, j], result.values[ok]) and np.allclose(result.qd[ok, j], 1.0):
             return u["angle"] if result.is_angle[j] else u["length"]
     return u["length"]
 
