@@ -875,7 +875,28 @@ def _changed(d: dict, path: tuple, value) -> dict:
     return d
 
 
-def test_update_text_keeps_comments_of_the_seed():
+import difflib  # noqa: E402
+
+
+def _diff(a: str, b: str) -> list[str]:
+    return [ln for ln in difflib.ndiff(a.splitlines(), b.splitlines()) if ln[:1] in "+-"]
+
+
+# update_text edits the text in place when it can, and otherwise goes through ruamel.yaml's
+# round trip; the tests below that do not depend on the route run through both
+ROUTES = ["in place", "round trip"]
+
+
+def rewrite(route: str, text: str, model) -> str:
+    old, new = loads(text).to_dict(), model.to_dict()
+    if route == "in place":
+        out = aerolink.yamlio._edit_in_place(text, old, new)
+        assert out is not None, "expected an edit in place"
+        return out
+    return aerolink.yamlio._round_trip(text, old, new)
+
+
+def test_update_text_of_the_seed_changes_only_the_changed_values():
     m = load(SEED)
     d = m.to_dict()
     d["constraints"]["CD"]["length"] = 655.25                       # a rod the file leaves at its design length
@@ -884,62 +905,104 @@ def test_update_text_keeps_comments_of_the_seed():
     new = model_from_dict(d)
     text = update_text(SEED_TEXT, new)
     assert loads(text) == new
+    old_ar, new_ar = (f"  aileron_r:   {{joint: {{type: revolute, parent: wing, origin: [600, 2580, 0], "
+                      f"axis: {axis}, min: -20, max: 15}}," for axis in ("[0, 1, 0]", "[0, 1, 0.01]"))
+    assert _diff(SEED_TEXT, text) == [
+        "- " + old_ar, "+ " + new_ar,
+        "-   C:  {body: bellcrank_r, at: [-51.423, 2561.284, -120]}",
+        "+   C:  {body: bellcrank_r, at: [-50.5, 2561.284, -120]}",
+        "-   CD:   {type: rod, between: [C, D]}",
+        "+   CD:   {type: rod, between: [C, D], length: 655.25}"]
+
+
+@pytest.mark.parametrize("route", ROUTES)
+def test_update_text_keeps_comments_and_leaves_defaults_out(route):
+    m = load(SEED)
+    d = m.to_dict()
+    d["constraints"]["CD"]["length"] = 655.25
+    d["points"]["C"]["at"] = [-50.5, 2561.284, -120.0]
+    new = model_from_dict(d)
+    text = rewrite(route, SEED_TEXT, new)
+    assert loads(text) == new
     assert _comments(text) == _comments(SEED_TEXT) and len(_comments(SEED_TEXT)) > 10
     assert yaml.safe_load(text)["constraints"]["CD"] == {"type": "rod", "between": ["C", "D"], "length": 655.25}
-    # defaults the file leaves out stay out
     assert "restitution" not in text and "offset" not in text
 
 
-def test_update_text_changes_only_the_changed_lines():
-    """In a block-style file every other line is kept byte for byte."""
-    import difflib
-
+@pytest.mark.parametrize("route", ROUTES)
+def test_update_text_changes_only_the_changed_lines(route):
+    """In a block-style file every other line is kept byte for byte, by either route."""
     m = loads(BLOCK)
     d = m.to_dict()
     d["constraints"]["link"]["length"] = 2.125
     d["points"]["P"]["at"] = [1.0, 0.0, 0.25]
     new = model_from_dict(d)
-    text = update_text(BLOCK, new)
+    text = rewrite(route, BLOCK, new)
     assert loads(text) == new
-    changed = [ln for ln in difflib.ndiff(BLOCK.splitlines(), text.splitlines()) if ln[:1] in "+-"]
-    assert changed == ["-     at: [1, 0, 0]", "+     at: [1, 0, 0.25]", "-     length: 2", "+     length: 2.125"]
+    assert _diff(BLOCK, text) == ["-     at: [1, 0, 0]", "+     at: [1, 0, 0.25]",
+                                  "-     length: 2", "+     length: 2.125"]
 
 
 def test_update_text_adds_and_removes_keys():
+    """Keys gone and keys added to block mappings: the round trip."""
     m = loads(BLOCK)
     d = m.to_dict()
     del d["constraints"]["link"]["length"]                          # back to the design distance, 2
     d["bodies"]["crank"]["joint"] |= {"min": -30.0, "max": 30.0}     # new keys
     d["points"]["Q"] = {"body": "crank", "at": [0.5, 0.0, 0.0]}        # a new entry
     new = model_from_dict(d)
+    assert aerolink.yamlio._edit_in_place(BLOCK, m.to_dict(), d) is None
     text = update_text(BLOCK, new)
     assert loads(text) == new
     assert "length: 2\n" not in text and _comments(text) == _comments(BLOCK)
 
 
+@pytest.mark.parametrize("route", ROUTES)
+def test_update_text_adds_keys_to_flow_mappings(route):
+    text = SEED_TEXT + "loads: {}   # none yet\n"
+    d = load(SEED).to_dict()
+    d["bodies"]["stick"]["joint"]["min"] = -40.0                    # a key the file leaves out
+    d["loads"]["push"] = {"body": "stick", "point": "grip", "force": [10.0, 0.0, 0.0]}
+    d["units"]["force"] = "lbf"
+    new = model_from_dict(d)
+    out = rewrite(route, text, new)
+    assert loads(out) == new and "# none yet" in out
+    if route == "in place":
+        assert _diff(text, out) == [
+            "- units: {length: mm, angle: deg, force: N, mass: kg}   # optional; defaults; also m, in, rad, lbf, lb",
+            "+ units: {length: mm, angle: deg, force: lbf, mass: kg}   # optional; defaults; also m, in, rad, lbf, lb",
+            "-   stick:       {joint: {type: revolute, parent: wing, origin: [0, 0, 0], axis: [1, 0, 0]},",
+            "+   stick:       {joint: {type: revolute, parent: wing, origin: [0, 0, 0], axis: [1, 0, 0], min: -40.0},",
+            "- loads: {}   # none yet",
+            "+ loads: {push: {body: stick, point: grip, force: [10.0, 0.0, 0.0]}}   # none yet"]
+
+
+@pytest.mark.parametrize("route", ROUTES)
 @pytest.mark.parametrize("value", [1e-20, 1e16, -2.5e-300, 0.1 + 0.2])
-def test_update_text_writes_floats_yaml_reads_back(value):
+def test_update_text_writes_floats_yaml_reads_back(route, value):
     """ruamel.yaml writes 1e-20, which YAML 1.1 (PyYAML, the reader) takes for a string."""
     d = loads(BLOCK).to_dict()
     d["points"]["P"]["at"] = [1.0, value, 0.0]
     new = model_from_dict(d)
-    assert loads(update_text(BLOCK, new)).points["P"].at == (1.0, value, 0.0)
+    assert loads(rewrite(route, BLOCK, new)).points["P"].at == (1.0, value, 0.0)
 
 
-@pytest.mark.parametrize("name", ["yes", "on", "null", "1:30", "x # y", "a: b", ""])
-def test_update_text_quotes_strings_yaml_would_misread(name):
+@pytest.mark.parametrize("route", ROUTES)
+@pytest.mark.parametrize("name", ["yes", "on", "null", "1:30", "x # y", "a: b", "", "tab\there"])
+def test_update_text_quotes_strings_yaml_would_misread(route, name):
     d = loads(BLOCK).to_dict() | {"name": name}
     new = model_from_dict(d)
-    assert loads(update_text(BLOCK, new)).name == name
+    assert loads(rewrite(route, BLOCK, new)).name == name
 
 
 @pytest.mark.parametrize("name", ["yes", "on", "Off", "null", "true", "n"])
 def test_update_text_quotes_new_keys_yaml_would_misread(name):
     """A new point named 'yes' is a key YAML 1.1 reads unquoted as a boolean."""
-    d = loads(BLOCK).to_dict()
-    d["points"][name] = {"body": "crank", "at": [0.5, 0.0, 0.0]}
-    new = model_from_dict(d)
-    assert loads(update_text(BLOCK, new)) == new
+    for text in (BLOCK, SEED_TEXT):                                 # a block and a flow 'points'
+        d = loads(text).to_dict()
+        d["points"][name] = {"body": d["points"]["P" if "P" in d["points"] else "A"]["body"], "at": [0.5, 0.0, 0.0]}
+        new = model_from_dict(d)
+        assert loads(update_text(text, new)) == new
 
 
 ALIASED = """\
@@ -1006,6 +1069,6 @@ def test_update_text_round_trips_generated_changes(data, draw):
         new = model_from_dict(d)
     except ModelError:
         assume(False)
-    out = update_text(text, new)
-    assert loads(out) == new
-    assert _comments(out) == _comments(text)
+    for out in (update_text(text, new), rewrite("round trip", text, new)):
+        assert loads(out) == new
+        assert _comments(out) == _comments(text)

@@ -306,9 +306,14 @@ def update_text(text: str, model: Model) -> str:
     Only the values that differ between the model `text` describes and `model`
     are written (changed leaves and lists, new keys, keys that are gone); the rest
     keeps its text, and defaults the file leaves out stay out.  ``loads(result)
-    == model``.  Flow mappings written over several lines come out on one line
-    each, and the spaces that align them are lost (ruamel.yaml keeps comments,
-    not spacing inside flow collections).
+    == model``.
+
+    When every change is a value replaced in place or a key added to a flow
+    mapping (``{...}``), and the file has no aliases or merge keys, only those
+    values' text changes and every other byte stays.  Otherwise the file goes
+    through ruamel.yaml's round trip, which keeps comments but not the spacing
+    inside flow collections: a flow mapping written over several lines comes
+    out on one.
 
     Raises
     ------
@@ -316,12 +321,96 @@ def update_text(text: str, model: Model) -> str:
         When `text` is not a valid model.
     """
     old = loads(text).to_dict()
+    new = model.to_dict()
+    edited = _edit_in_place(text, old, new)
+    return edited if edited is not None else _round_trip(text, old, new)
+
+
+class _NotInPlace(Exception):
+    """A change that needs the file's structure rewritten (a block-style key added, a key removed, an alias)."""
+
+
+def _edit_in_place(text: str, old: dict, new: dict) -> str | None:
+    """`text` with the changed values' text replaced, or None if a change is not a plain replacement."""
+    root = yaml.compose(text, Loader=yaml.SafeLoader)
+    if _has_aliases_or_merges(root):
+        return None
+    edits: list[tuple[int, int, str]] = []
+    try:
+        _edits(text, root, old, new, edits)
+    except _NotInPlace:
+        return None
+    for start, end, repl in sorted(edits, reverse=True):
+        text = text[:start] + repl + text[end:]
+    return text
+
+
+def _has_aliases_or_merges(root) -> bool:
+    seen: set[int] = set()
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            return True
+        seen.add(id(node))
+        if isinstance(node, yaml.MappingNode) and any(k.tag == _MERGE_TAG for k, _ in node.value):
+            return True
+        stack.extend(_children(node))
+    return False
+
+
+def _flow(v) -> str:
+    """YAML text of plain data in flow style, as PyYAML reads it back."""
+    return yaml.safe_dump([v], default_flow_style=True, sort_keys=False, width=float("inf"),
+                          allow_unicode=True).strip()[1:-1]
+
+
+def _edits(text: str, node, old, new, edits: list) -> None:
+    """Collect (start, end, replacement) edits of `text` that make `node` (which
+    reads as `old`) read as `new`."""
+    if old == new:
+        return
+    if isinstance(node, yaml.MappingNode) and isinstance(old, dict) and isinstance(new, dict):
+        keys = {k.value: (k, v) for k, v in node.value if isinstance(k, yaml.ScalarNode)}
+        if old.keys() - new.keys():
+            raise _NotInPlace
+        added = []
+        for k, v in new.items():
+            if k in old and k in keys:
+                _edits(text, keys[k][1], old[k], v, edits)
+            elif k in keys:                        # written as null, which the model leaves out
+                raise _NotInPlace
+            elif k not in old or old[k] != v:      # a new key, or a default the file leaves out
+                added.append(f"{_flow(k)}: {_flow(v)}")
+        if added:
+            end = node.end_mark.index - 1
+            if not node.flow_style or text[end] != "}":
+                raise _NotInPlace
+            edits.append((end, end, (", " if node.value else "") + ", ".join(added)))
+        return
+    if (isinstance(node, yaml.SequenceNode) and isinstance(old, list) and isinstance(new, list)
+            and len(node.value) == len(old) == len(new)):
+        for n, a, b in zip(node.value, old, new):
+            _edits(text, n, a, b, edits)
+        return
+    start, end = node.start_mark.index, node.end_mark.index
+    if isinstance(node, yaml.ScalarNode) and node.style in ("|", ">"):
+        raise _NotInPlace                          # a block scalar's text runs to the next line
+    if not isinstance(node, yaml.ScalarNode) and not node.flow_style:
+        raise _NotInPlace
+    if "#" in text[start:end]:
+        raise _NotInPlace                          # a comment inside the value would be lost
+    edits.append((start, end, _flow(new)))
+
+
+def _round_trip(text: str, old: dict, new: dict) -> str:
+    """`text` through ruamel.yaml's round trip, with the changes of `old` to `new` written in."""
     rt = YAML(typ="rt")
     rt.Representer = _Representer
     rt.preserve_quotes = True
     rt.width = 4096                 # ruamel folds long flow mappings at 80 columns otherwise
     doc = rt.load(text)
-    doc = _update(doc, old, model.to_dict(), _shared(doc), False)
+    doc = _update(doc, old, new, _shared(doc), False)
     out = io.StringIO()
     rt.dump(doc, out)
     return out.getvalue()
