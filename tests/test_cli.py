@@ -343,3 +343,29 @@ def test_python_m_aerolink_cli(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
     one_error_line(r.stderr)
+
+
+def test_modes_text_prints_the_normalised_shapes(tmp_path, capsys):
+    """A slider (mm) and a disc (deg) coupled by springs: the printed shapes are the
+    eigenvectors of K and M written by hand in SI, taken to mm and deg and scaled to a
+    largest component of +1 (4 decimals as printed)."""
+    from scipy.linalg import eigh
+
+    from aerolink import dumps
+    from test_dynamics import slider_and_disc
+
+    kx, kt, kc, r, m, inertia = 30e3, 40.0, 10e3, 0.05, 2.0, 3000e-6
+    K = np.array([[kx + kc, kc * r], [kc * r, kt + kc * r * r]])
+    w2, v = eigh(K, np.diag([m, inertia]))
+    expected = v * np.array([[1e3], [np.degrees(1.0)]])
+    expected /= expected[np.argmax(np.abs(expected), axis=0), [0, 1]]
+    p = tmp_path / "sd.yaml"
+    p.write_text(dumps(slider_and_disc()))
+    assert main(["modes", str(p)]) == 0
+    out = capsys.readouterr().out
+    rows = {line.split()[0]: line.split() for line in out.splitlines() if line.startswith(("push", "turn"))}
+    assert rows["push"][1] == "mm" and rows["turn"][1] == "deg"
+    printed = np.array([[float(x) for x in rows[c][2:]] for c in ("push", "turn")])
+    np.testing.assert_allclose(printed, expected, atol=6e-5)
+    freqs = [float(f) for f in out.splitlines()[0].split(":")[1].split(",")]
+    np.testing.assert_allclose(freqs, np.sqrt(w2) / (2 * np.pi), rtol=1e-5)

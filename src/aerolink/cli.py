@@ -387,15 +387,25 @@ def _run_dynamics(args, model, session) -> int:
         if args.at is not None and len(args.at) != dyn.k:
             raise ModelError("--at", f"needs {dyn.k} value(s), one per driver ({', '.join(dyn.cm.driver_names)})")
         lock = [x.strip() for x in args.lock.split(",") if x.strip()] if args.lock else []
-        freq, shapes = dyn.modes(args.at, lock=lock)
+        res = dyn.modes(args.at, lock=lock)
+        freq = res.frequencies
         if args.json:
-            session.say(json.dumps({"frequencies": freq.tolist(), "coordinates": list(dyn.cm.driver_names),
-                                    "shapes": shapes.T.tolist()}, indent=2))
-        else:
-            session.say("natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in freq))
-            if np.any(freq < 0):
-                session.say("warning: negative values are modes of negative stiffness: the position is not a "
-                            "stable equilibrium")
+            session.say(json.dumps({"frequencies": freq.tolist(), "coordinates": list(res.coordinates),
+                                    "units": list(res.units), "shapes": res.shapes.T.tolist(),
+                                    "normalised": res.normalised.T.tolist(), "warnings": list(res.warnings)},
+                                   indent=2))
+            return 0
+        session.say("natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in freq))
+        if len(freq):
+            session.say("mode shapes, in the coordinates' units, each scaled to a largest component of 1:")
+            session.say(f"{'coordinate':<20} {'unit':<5} " + " ".join(f"{f'mode {i + 1}':>10}" for i in range(len(freq))))
+            for j, (name, unit) in enumerate(zip(res.coordinates, res.units)):
+                session.say(f"{name:<20} {unit:<5} " + " ".join(f"{x:>10.4f}" for x in res.normalised[j]))
+        for w in res.warnings:
+            session.say(f"warning: {w}")
+        if np.any(freq < 0):
+            session.say("warning: negative values are modes of negative stiffness: the position is not a "
+                        "stable equilibrium")
         return 0
     output = session.file(args.output, "--output", TABLES)
     times = _times(args.t_end, args.dt, args.command)

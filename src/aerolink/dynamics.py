@@ -73,7 +73,7 @@ STICK = 1e-4
 MAX_IMPACTS = 100000
 
 
-class Equations(NamedTuple):
+class ReducedEquations(NamedTuple):
     """The reduced equations Mr zdd = Fr at one state, and what goes with them:
     q (n,), B (n, k) = dq/dz, b (n,) = qdd at zdd = 0, the damping power and the
     power of the applied non-conservative forces (hinge moments, loads, force laws)."""
@@ -353,15 +353,15 @@ class Dynamics:
         return E
 
     # ---- the reduced equations ----------------------------------------------------------
-    def reduced(self, t, z, zd, q_guess) -> Equations:
+    def reduced(self, t, z, zd, q_guess) -> ReducedEquations:
         """The reduced equations Mr zdd = Fr at (t, z, zd), general route (any linkage)."""
         q, qd, B, b = self.state(z, zd, q_guess)
         M, h = self.mass_matrix(q, qd)
         Qa, p_diss, p_app = self.applied(t, q, qd, z)
         Mr = B.T @ M @ B
-        return Equations(Mr, B.T @ (Qa - h - M @ b), q, B, b, p_diss, p_app)
+        return ReducedEquations(Mr, B.T @ (Qa - h - M @ b), q, B, b, p_diss, p_app)
 
-    def equations(self, t, z, zd, q_guess) -> Equations:
+    def equations(self, t, z, zd, q_guess) -> ReducedEquations:
         """The reduced equations, by the compiled route where the linkage has one."""
         c = self.compiled
         if c is None:
@@ -371,7 +371,7 @@ class Dynamics:
         if status >= 0:
             raise self._dead_centre(status, z)
         _, _, p_diss, p_app = c.energies
-        return Equations(c.Mr.copy(), c.Fr.copy(), c.q.copy(), c.B.copy(), c.b.copy(), p_diss, p_app)
+        return ReducedEquations(c.Mr.copy(), c.Fr.copy(), c.q.copy(), c.B.copy(), c.b.copy(), p_diss, p_app)
 
     def _label(self, i: int) -> str:
         """Independent coordinate i as the user knows it: its driver, or the body it frees."""
@@ -601,7 +601,7 @@ class Dynamics:
         return np.full(2 * self.k + 2, np.nan)
 
     @staticmethod
-    def _accelerations(eq: Equations, held: int | None):
+    def _accelerations(eq: ReducedEquations, held: int | None):
         """zdd and, with coordinate `held` resting on a stop, the stop's force along it
         (a Lagrange multiplier: Mr zdd = Fr + B_j^T lambda with B_j zdd + b_j = 0)."""
         if held is None:
@@ -822,10 +822,11 @@ def free_coordinates(model):
     order by the rank of the Jacobian at the design position."""
     from .compiled import compile_model
     from .model import model_from_dict
-    from .structure import analyse, independent_rows
+    from .structure import analyse, independent_rows, raise_dead_centre
 
     cm = compile_model(model)
     st = analyse(cm, model)
+    raise_dead_centre(st)        # a rank lost at a dead centre is not a freedom
     if st.dof_with_drivers <= 0:
         return model, ()
     J = cm.jacobian(np.zeros((1, cm.n)))[0]
