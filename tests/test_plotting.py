@@ -98,3 +98,18 @@ def test_dynamics_and_modes_plots_name_their_quantities():
     assert fig.axes[0].get_ylabel().startswith(f"mode 1, {modes.frequencies[0]:.4g} Hz")
     assert [t.get_text() for t in fig.axes[-1].get_xticklabels()] == [
         f"{c} [{u}]" for c, u in zip(modes.coordinates, modes.units)]
+
+
+def test_jupyter_html_escapes_names():
+    import pandas as pd
+
+    from aerolink.plotting import repr_html
+
+    payload = "<img src=x onerror=alert(1)>"
+
+    class Table:
+        def to_pandas(self):
+            return pd.DataFrame({f"q:{payload}": [1.0], "name": [payload]})
+
+    out = repr_html(Table())
+    assert payload not in out and out.count("&lt;img src=x onerror=alert(1)&gt;") == 2
