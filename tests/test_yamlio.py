@@ -612,6 +612,14 @@ def test_alias_bomb_in_a_study_file_is_refused(tmp_path):
     assert "expand to more than" in e.value.message and e.value.source.startswith(str(path))
 
 
+def test_a_file_of_too_many_nodes_without_aliases_is_refused(monkeypatch):
+    monkeypatch.setattr(aerolink.yamlio, "MAX_NODES", 10)
+    text = "name: x\nbodies: [1, 2, 3, 4, 5, 6, 7, 8, 9]\n"        # 1 + 2 keys + 1 + 9 + 1 = 14 nodes
+    with pytest.raises(ModelError) as e:
+        loads(text, "f.yaml")
+    assert e.value.message == "the file holds more than 10 nodes" and e.value.source == "f.yaml:1"
+
+
 def test_expanded_size_counts_every_node_of_the_expanded_tree(monkeypatch):
     # by hand: the list 'a' is 1 + 3 nodes; 'b' is 1 + 2 x 4 = 9; the root mapping is
     # 1 + 2 keys + 4 + 9 = 16 nodes, although only 1 + 2 + 4 + 1 = 8 are written

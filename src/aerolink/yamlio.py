@@ -125,6 +125,7 @@ def _check_expansion(root, source: str) -> None:
     """
     size: dict[int, int] = {}
     open_: set[int] = set()           # nodes whose children are being counted
+    aliased = False
     stack = [(root, False)]
     while stack:
         node, closing = stack.pop()
@@ -132,12 +133,14 @@ def _check_expansion(root, source: str) -> None:
             open_.discard(id(node))
             n = size[id(node)] = 1 + sum(size[id(c)] for c in _children(node))
             if n > MAX_NODES:
-                raise ModelError("", f"YAML aliases expand to more than {MAX_NODES:,} nodes",
-                                 f"{source}:{node.start_mark.line + 1}")
+                what = "YAML aliases expand to" if aliased else "the file holds"
+                raise ModelError("", f"{what} more than {MAX_NODES:,} nodes", f"{source}:{node.start_mark.line + 1}")
         elif id(node) in open_:       # reached again from inside itself
             raise ModelError("", "YAML error: an alias refers to a node that contains it (a recursive alias)",
                              f"{source}:{node.start_mark.line + 1}")
-        elif id(node) not in size:
+        elif id(node) in size:        # reached again: an alias
+            aliased = True
+        else:
             open_.add(id(node))
             stack.append((node, True))
             stack.extend((c, False) for c in _children(node))
@@ -272,34 +275,6 @@ def dumps(model: Model) -> str:
 
 # ---- writing a changed model back into its file ----------------------------------------------
 
-class _Representer(RoundTripRepresenter):
-    """ruamel.yaml's round-trip writer, with new values written so that PyYAML (YAML
-    1.1, the reader) reads them back as they are: ruamel writes 1e-20 for a float,
-    a string to YAML 1.1, and leaves 'yes' or '1:30' unquoted."""
-
-
-def _represent_float(rep, v: float):
-    return rep.represent_scalar("tag:yaml.org,2002:float", yaml.representer.SafeRepresenter().represent_float(v).value)
-
-
-def _represent_str(rep, s: str):
-    if yaml.resolver.Resolver().resolve(yaml.ScalarNode, s, (True, False)) != "tag:yaml.org,2002:str":
-        return rep.represent_scalar("tag:yaml.org,2002:str", s, style='"')
-    return RoundTripRepresenter.represent_str(rep, s)
-
-
-def _represent_scalar_float(rep, v):
-    # a float read from the file, written as it was, unless ruamel.yaml's rewriting
-    # of its digits would change it (it does for some tiny values: 8.670011062908215e-253)
-    node = RoundTripRepresenter.represent_scalar_float(rep, v)
-    return node if yaml.safe_load(node.value) == v else _represent_float(rep, float(v))
-
-
-_Representer.add_representer(float, _represent_float)
-_Representer.add_representer(ScalarFloat, _represent_scalar_float)
-_Representer.add_representer(str, _represent_str)
-
-
 def update_text(text: str, model: Model) -> str:
     """The model file `text` rewritten to hold `model`, keeping its comments.
 
@@ -401,6 +376,34 @@ def _edits(text: str, node, old, new, edits: list) -> None:
     if "#" in text[start:end]:
         raise _NotInPlace                          # a comment inside the value would be lost
     edits.append((start, end, _flow(new)))
+
+
+class _Representer(RoundTripRepresenter):
+    """ruamel.yaml's round-trip writer, with new values written so that PyYAML (YAML
+    1.1, the reader) reads them back as they are: ruamel writes 1e-20 for a float,
+    a string to YAML 1.1, and leaves 'yes' or '1:30' unquoted."""
+
+
+def _represent_float(rep, v: float):
+    return rep.represent_scalar("tag:yaml.org,2002:float", yaml.representer.SafeRepresenter().represent_float(v).value)
+
+
+def _represent_str(rep, s: str):
+    if yaml.resolver.Resolver().resolve(yaml.ScalarNode, s, (True, False)) != "tag:yaml.org,2002:str":
+        return rep.represent_scalar("tag:yaml.org,2002:str", s, style='"')
+    return RoundTripRepresenter.represent_str(rep, s)
+
+
+def _represent_scalar_float(rep, v):
+    # a float read from the file, written as it was, unless ruamel.yaml's rewriting
+    # of its digits would change it (it does for some tiny values: 8.670011062908215e-253)
+    node = RoundTripRepresenter.represent_scalar_float(rep, v)
+    return node if yaml.safe_load(node.value) == v else _represent_float(rep, float(v))
+
+
+_Representer.add_representer(float, _represent_float)
+_Representer.add_representer(ScalarFloat, _represent_scalar_float)
+_Representer.add_representer(str, _represent_str)
 
 
 def _round_trip(text: str, old: dict, new: dict) -> str:
