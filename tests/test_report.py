@@ -288,3 +288,15 @@ def test_loop_bodies_of_the_seed(seed):
 def test_equations_object_escapes_without_a_model():
     eq = Equations("x", blocks=[(PAYLOAD, [(sp.Symbol(PAYLOAD), sp.Symbol("a"))])])
     assert PAYLOAD not in eq.mathml() and ESCAPED in eq.mathml()
+
+
+def test_coordinates_against_input_without_surfaces():
+    """A model without surfaces shows its coordinates against the driver: angle and slider
+    position on axes of their own, the driver's unit on the input axis."""
+    model = aerolink.load(ROOT / "tests" / "models" / "haug_slider_crank.yaml")
+    sw = Kinematics(model).sweep("phi", np.linspace(-60, 60, 13))
+    fig = report._coordinates_figure(sw, model, "Coordinates against input", "phi [deg]", derivatives=False)
+    assert {fig.layout.yaxis.title.text, fig.layout.yaxis2.title.text} == {"angle [deg]", "position [m]"}
+    assert fig.layout.xaxis.title.text == "phi [deg]"
+    crank = next(t for t in fig.data if t.name == "crank")
+    assert np.allclose(crank.y, np.linspace(-60, 60, 13))          # the driven coordinate is the input
