@@ -346,3 +346,34 @@ def test_ctrl_c_on_a_dask_study_is_one_line(tmp_path, model):
     assert p.returncode == 130, stderr
     assert "interrupted" in one_line(stderr)
     assert not out.exists() and temporaries(tmp_path) == []
+
+
+def test_rig_and_optimize_outputs_keep_the_comments(tmp_path, capsys, model):
+    """The written model is the input text with the changed values edited in: every
+    comment line is still there, and the values read back are the ones the command solved."""
+    import aerolink as al
+
+    comments = [line for line in model.read_text().splitlines() if line.lstrip().startswith("#")]
+    assert comments
+    out = tmp_path / "rigged.yaml"
+    assert main(["rig", str(model), "--hold", "aileron_r=1", "--adjust", "CD", "--json", "-o", str(out)]) == 0
+    length = float(__import__("json").loads(capsys.readouterr().out)["lengths"]["CD"])
+    text = out.read_text()
+    assert [line for line in text.splitlines() if line.lstrip().startswith("#")] == comments
+    changed = [(a, b) for a, b in zip(model.read_text().splitlines(), text.splitlines()) if a != b]
+    assert len(changed) == 1 and changed[0][0].lstrip().startswith("CD:")
+    assert al.load(out).constraints["CD"].length == pytest.approx(length, rel=1e-15)
+    # the rigged linkage puts the aileron at 1 deg with the stick at 0: solved again by Newton
+    r = al.sweep(al.load(out), "roll_input", [0.0], method="newton")
+    assert r.coordinate("aileron_r")[0] == pytest.approx(1.0, abs=1e-6)
+
+    opt = tmp_path / "opt.yaml"
+    opt.write_text(yaml.safe_dump({"driver": "roll_input",
+                                   "variables": {"points.C.at.x": {"min": -70, "max": -30}},
+                                   "targets": [{"response": "q:aileron_r@14", "value": -19}]}))
+    out = tmp_path / "optimised.yaml"
+    assert main(["optimize", str(model), str(opt), "-o", str(out)]) == 0
+    text = out.read_text()
+    assert [line for line in text.splitlines() if line.lstrip().startswith("#")] == comments
+    r = al.sweep(al.load(out), "roll_input", [14.0], method="newton")
+    assert r.coordinate("aileron_r")[0] == pytest.approx(-19.0, abs=1e-3)

@@ -351,11 +351,10 @@ def _run(args, session) -> int:
     if args.command == "optimize":
         from .optimize import load_opt, optimize
         from .tables import write_text
-        from .yamlio import dumps
 
         output = session.file(args.output, "--output", {"yaml", "yml"})
         res = optimize(model, load_opt(args.opt))
-        write_text(output, dumps(res.model))
+        write_text(output, _rewritten(args.model, res.model))
         session.say(json.dumps(res.to_dict(), indent=2) if args.json else
                     "\n".join([f"{'converged' if res.success else 'not converged'}: {res.message}"]
                               + [f"{k} = {v:.6g}" for k, v in res.values.items()]
@@ -493,9 +492,9 @@ def _run_study(args, model, session) -> int:
     if summary:
         write_text(summary, json.dumps(res.summary, indent=2))
     if report:
-        from .study import report_html
+        from .report import study_html
 
-        write_text(report, report_html(res, f"Tolerance study of {model.name or 'the model'}"))
+        write_text(report, study_html(res, f"Tolerance study of {model.name or 'the model'}"))
     s = res.summary
     session.say(f"{s['samples']} samples, {s['failed']} failed (cannot assemble or toggle on the travel; "
                 "kept as NaN)")
@@ -517,7 +516,6 @@ def _run_study(args, model, session) -> int:
 def _run_rig(args, model, session) -> int:
     from .rig import rig
     from .tables import write_text
-    from .yamlio import dumps
 
     output = session.file(args.output, "--output", {"yaml", "yml"})
     hold = {}
@@ -531,13 +529,21 @@ def _run_rig(args, model, session) -> int:
             raise ModelError("--hold", f"expected BODY=VALUE with a finite value, got {item!r}")
     res = rig(model, hold, [r.strip() for r in args.adjust.split(",") if r.strip()])
     if output:
-        write_text(output, dumps(res.model))
+        write_text(output, _rewritten(args.model, res.model))
     if args.json:
         session.say(json.dumps(res.to_dict(), indent=2))
     else:
         for rod in res.lengths:
             session.say(f"{rod}: length {res.lengths[rod]:.6f} {model.units.length} (change {res.changes[rod]:+.6f})")
     return 0
+
+
+def _rewritten(path: str, model) -> str:
+    """The model file's own text with the values that differ in `model` written
+    into it: comments and layout kept."""
+    from .yamlio import update_text
+
+    return update_text(Path(path).read_text(encoding="utf-8"), model)
 
 
 def _sweep_values(args, model) -> np.ndarray:
