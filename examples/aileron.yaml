@@ -38,7 +38,7 @@ constraints:                             # loop closures
 drivers:
   roll_input: {coordinate: stick, motion: {type: sine, amplitude: 14.5, frequency: 0.5}}   # the ailerons stay inside their stops
 # Aileron hinge moments, thin-aerofoil coefficients for a 25% chord aileron
-# (REFERENCES.md: E = 0.25, b1 = -0.565, b2 = -0.944 per rad) at q = 1313 Pa
+# (docs/references.md: E = 0.25, b1 = -0.565, b2 = -0.944 per rad) at q = 1313 Pa
 # (90 kt, sea level) = 0.001313 N/mm^2; aileron 1500 mm x 250 mm chord.
 # Positive hinge moment pushes the trailing edge down; stops 20 up / 15 down.
 surfaces:

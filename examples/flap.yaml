@@ -17,7 +17,7 @@ constraints:
   push_rod: {type: rod, between: [B2, H]}
 drivers:
   stroke: {constraint: actuator, motion: {type: smooth_ramp, from: 0, to: 59, start: 0, duration: 10}}  # flap 0 to 39.4 deg
-# Hinge moment: thin-aerofoil coefficients for a 25% chord flap (REFERENCES.md, E = 0.25,
+# Hinge moment: thin-aerofoil coefficients for a 25% chord flap (docs/references.md, E = 0.25,
 # b2 = -0.944 per rad) at q = 794 Pa (70 kt, sea level) = 0.000794 N/mm^2; S = 2000 x 600 mm.
 surfaces:
   main_flap: {body: flap, trailing_edge: TE,

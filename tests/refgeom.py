@@ -28,7 +28,7 @@ def wrap_near(t, near):
 
 
 def rssr_terms(origin, axis, p, q):
-    """a, b and base of the RSSR loop (REFERENCES.md), so that for a body turning by t
+    """a, b and base of the RSSR loop (docs/references.md), so that for a body turning by t
     about (origin, axis), its point p (position at t = 0) satisfies
     |P(t) - q|^2 = base + a cos t + b sin t."""
     O, u = np.asarray(origin, float), unit(axis)

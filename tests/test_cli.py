@@ -1,10 +1,10 @@
 """Command line: ``aerolink check | simulate | sweep`` through ``aerolink.cli.main([...])``.
 
-Exit codes (issue 2): 0 success, 2 bad input (one line on stderr, no traceback,
+Exit codes: 0 success, 2 bad input (one line on stderr, no traceback,
 nothing written), 3 a linkage that cannot be solved (toggle, assembly, no
 convergence; nothing written).  The toggle reference: the seed linkage cannot
-pass a stick angle of about 39.2 deg, rod CD goes over centre (issue 2, sec. 3);
-recomputed below from the RSSR closed form of REFERENCES.md.
+pass a stick angle of about 39.2 deg, rod CD goes over centre;
+recomputed below from the RSSR closed form of docs/references.md.
 """
 from __future__ import annotations
 
@@ -263,7 +263,7 @@ def _rot(u, t):
 
 
 def _rssr(O, u, p, Q, L):
-    """REFERENCES.md, RSSR loop: a cos t + b sin t = d."""
+    """docs/references.md, RSSR loop: a cos t + b sin t = d."""
     O, u, p, Q = (np.asarray(x, float) for x in (O, u, p, Q))
     u = u / np.linalg.norm(u)
     r = p - O
@@ -301,7 +301,7 @@ def cd_toggle_angle() -> float:
     return math.degrees(lo)
 
 
-def test_closed_form_toggle_is_near_the_issues_value():
+def test_closed_form_toggle_is_near_39_2_deg():
     assert cd_toggle_angle() == pytest.approx(39.2, abs=0.05)
 
 

@@ -8,11 +8,11 @@ Every expected value here comes from outside that code:
 - the general Newton-Raphson path (``method="newton"``), an independent route
   through the compiled kernel's residual, Jacobian and gamma;
 - closed forms computed in this file with plain numpy: the RSSR loop of
-  /work/shared/reference/REFERENCES.md ("RSSR loop"), circle intersections;
+  docs/references.md ("RSSR loop"), circle intersections;
 - central finite differences of the closed form's own positions.
 
 Tolerance: 1e-9 in model units (deg, mm, m, and their rates) between the two
-paths, the figure issue 3 sets; 1e-12 where one path is compared with itself
+paths, the figure the closed form promises; 1e-12 where one path is compared with itself
 (stepping, chunks), where nothing but round-off may differ.
 """
 from __future__ import annotations
@@ -37,7 +37,7 @@ SEED_DATA = yaml.safe_load(SEED.read_text())
 TOL = 1e-9
 FIELDS = ("q", "qd", "qdd", "X", "V", "A")
 SEED_DEAD_CENTRE = 39.188256
-"""Stick angle (deg) of the CD loop's dead centre (issue brief; recomputed below)."""
+"""Stick angle (deg) of the CD loop's dead centre (recomputed below)."""
 
 # ---------------------------------------------------------------------------------------------
 # Independent geometry (plain numpy; nothing from aerolink)
@@ -58,7 +58,7 @@ def perp(u):
 
 
 def rssr_abd(origin, axis, p, q, length):
-    """a, b, d of the RSSR loop (REFERENCES.md): a cos t + b sin t = d."""
+    """a, b, d of the RSSR loop (docs/references.md): a cos t + b sin t = d."""
     a, b, base = rssr_terms(origin, axis, p, q)
     return a, b, length**2 - base
 
@@ -76,7 +76,7 @@ def rssr_root(origin, axis, p, q, length, near=0.0):
 
 
 
-# ---- the seed linkage, loop by loop (REFERENCES.md: EF 2->3, AB 2->4, CD 4->5, A1B1 3->6, C1D1 6->7)
+# ---- the seed linkage, loop by loop (docs/references.md: EF 2->3, AB 2->4, CD 4->5, A1B1 3->6, C1D1 6->7)
 
 SEED_AT = {k: np.array(v["at"], float) for k, v in SEED_DATA["points"].items()}
 SEED_JOINT = {k: (np.array(v["joint"]["origin"], float), np.array(v["joint"]["axis"], float))
@@ -261,7 +261,7 @@ def hanging_bodies():
 
 
 def haug_rod_body():
-    """Haug's spatial slider-crank (REFERENCES.md, sec. 12.2) with the connecting
+    """Haug's spatial slider-crank (docs/references.md, sec. 12.2) with the connecting
     rod as a body on a universal joint, closed by a spherical joint: a 3x3
     block, which has no closed form here.  Units m, deg."""
     x0 = math.sqrt(0.09 - 0.18**2 - 0.12**2)
@@ -278,7 +278,7 @@ def haug_rod_body():
     return b.build()
 
 
-# ---- four-bars made with rods (REFERENCES.md, planar four-bar: l1 = 1, l2 = 3, l3 = 2.2, G = (2, 0.5))
+# ---- four-bars made with rods (docs/references.md, planar four-bar: l1 = 1, l2 = 3, l3 = 2.2, G = (2, 0.5))
 
 FB_L1, FB_L2, FB_L3 = 1.0, 3.0, 2.2
 FB_G = np.array([2.0, 0.5])
@@ -658,7 +658,7 @@ def test_seed_simulate_toggle_at_matches_newton():
 
 def test_seed_toggle_ratio_is_the_rssr_ratio():
     """toggle_ratio of every rod equals |d| / sqrt(a^2 + b^2) of its RSSR loop
-    (REFERENCES.md), computed here loop by loop, at a few stick angles (1e-9);
+    (docs/references.md), computed here loop by loop, at a few stick angles (1e-9);
     CD's ratio rises towards 1 as the stick nears the dead centre."""
     values = np.array([-30.0, -12.5, 0.0, 10.0, 25.0, 35.0, 39.0, 39.18])
     r = aerolink.sweep(aerolink.load(SEED), "roll_input", values, method="closed-form")

@@ -1,6 +1,6 @@
 """Dynamics against closed forms and independent routes.
 
-- IFToMM A01 pendulum (REFERENCES.md): energy conserved, period against the
+- IFToMM A01 pendulum (docs/references.md): energy conserved, period against the
   exact elliptic-integral value T = 4 sqrt(L/g) K(m = sin^2(theta0/2)).
 - Small-oscillation frequencies: pendulum sqrt(g/L)/2pi, torsion spring on an
   inertia sqrt(k/I)/2pi (with unit conversion from a mm / N*mm model).

@@ -1,4 +1,4 @@
-"""IFToMM benchmarks A03 and A04 (REFERENCES.md, "Dynamics benchmarks").
+"""IFToMM benchmarks A03 and A04 (docs/references.md, "Dynamics benchmarks").
 
 - A04 Bricard linkage under gravity (examples/iftomm/a04_bricard.yaml): five 1 m, 1 kg slender
   rods on revolute tree joints, closed to the ground by a revolute closure of which one equation

@@ -5,7 +5,7 @@ Every expected value comes from outside the code under test:
 - closed forms implemented here with plain numpy (the RSSR loop, circle
   intersections, the law of cosines, Freudenstein's equation, Rodrigues'
   rotation for forward kinematics);
-- published numbers collected in /work/shared/reference/REFERENCES.md
+- published numbers collected in docs/references.md
   (Skorbiz Kinem.m four-bar, Nikravesh Ex. 5.1, Haug sec. 12.2);
 - central finite differences of the solver's own positions for every
   velocity and acceleration.
@@ -49,7 +49,7 @@ MODELS = Path(__file__).resolve().parent / "models"
 
 
 def rssr(origin, axis, p, q, length):
-    """Closed-form RSSR loop of REFERENCES.md ("RSSR loop").
+    """Closed-form RSSR loop of docs/references.md ("RSSR loop").
 
     A body turns by t about unit axis u through O; its point p (design
     position) must lie at distance `length` from the known point q.
@@ -170,7 +170,7 @@ SEED_AT = {k: np.array(v["at"], float) for k, v in SEED_DATA["points"].items()}
 SEED_JOINT = {k: (np.array(v["joint"]["origin"], float), np.array(v["joint"]["axis"], float))
               for k, v in SEED_DATA["bodies"].items()}
 SEED_ORDER = ("stick", "idler", "bellcrank_r", "aileron_r", "bellcrank_l", "aileron_l")
-# (rod, known body, its point, unknown body, its point), solved in this order (REFERENCES.md)
+# (rod, known body, its point, unknown body, its point), solved in this order (docs/references.md)
 SEED_LOOPS = (("EF", "stick", "F", "idler", "E"),
               ("AB", "stick", "A", "bellcrank_r", "B"),
               ("CD", "bellcrank_r", "C", "aileron_r", "D"),
@@ -231,7 +231,7 @@ def seed_sweep(seed):
 
 def test_seed_sweep_matches_rssr_closed_form(seed, seed_sweep):
     """Stick swept -30..30 deg: every body angle equals the RSSR closed form of
-    REFERENCES.md applied loop by loop (EF, AB, CD, A1B1, C1D1), root nearest the
+    docs/references.md applied loop by loop (EF, AB, CD, A1B1, C1D1), root nearest the
     design value.  Tolerance 1e-9 deg, the test plan's figure: the Newton stopping
     rule alone only guarantees ~3e-8 deg, but with the tangent predictor every
     sample converges far below it (observed ~1e-11 deg)."""
@@ -262,9 +262,9 @@ def test_seed_sweep_gearing_matches_closed_form_derivative(seed_sweep):
 
 def test_seed_aileron_travel_at_15_deg_stick(seed):
     """At +15 deg stick the right aileron is about 20.3 deg trailing edge up (negative
-    about +y) and the left about 15.3 deg down: the numbers of the user's issue
-    (the Cessna 172 travel of REFERENCES.md is 20 up / 15 down).  Tolerance 0.05 deg
-    against the issue, 1e-7 deg against the closed form.  The sine driver reaches
+    about +y) and the left about 15.3 deg down: the numbers a user reported
+    (the Cessna 172 travel of docs/references.md is 20 up / 15 down).  Tolerance 0.05 deg
+    against the published travel, 1e-7 deg against the closed form.  The sine driver reaches
     15 deg at t = 0.5 s (amplitude set to 15 deg here: the example's is smaller)."""
     data = copy.deepcopy(SEED_DATA)
     data["drivers"]["roll_input"]["motion"]["amplitude"] = 15.0
@@ -367,7 +367,7 @@ def test_seed_sweep_short_of_toggle_keeps_branch(seed):
 
 
 # ---------------------------------------------------------------------------------------------
-# Planar four-bar (REFERENCES.md: skorbiz/matlab-workspace rob2/Ch4_Matlab/Kinem_DE/Kinem.m)
+# Planar four-bar (docs/references.md: skorbiz/matlab-workspace rob2/Ch4_Matlab/Kinem_DE/Kinem.m)
 # l1 u1 + l2 u2 - l3 u3 = (a, b): crank l1 from the origin, coupler l2, rocker l3 from (a, b).
 # ---------------------------------------------------------------------------------------------
 
@@ -467,7 +467,7 @@ FB_VARIANTS = ("revolute", "coupler_rod", "rocker_rod")
 @pytest.mark.parametrize("tilt", [False, True], ids=["xy-plane", "tilted-plane"])
 @pytest.mark.parametrize("variant", FB_VARIANTS)
 def test_four_bar_published_case(variant, tilt):
-    """Skorbiz Kinem.m (REFERENCES.md): at theta1 = pi/2, theta1_dot = 2 pi:
+    """Skorbiz Kinem.m (docs/references.md): at theta1 = pi/2, theta1_dot = 2 pi:
     theta2 = 0.578180, theta3 = 1.335740, theta2_dot = 0.709860, theta3_dot = 3.480717
     (recomputed values, 6 decimals: tolerance 1e-6).  The crank is driven by
     0.4 + sin(2 pi t) rad from a design at pi/2 - 0.4, so t = 0 is the published
@@ -501,7 +501,7 @@ def test_four_bar_full_turn_freudenstein(variant):
     """Crank swept through a full turn (crank-rocker: Grashof, no dead centre):
     angles from the points equal the circle-intersection closed form (1e-9 rad)
     and satisfy Freudenstein's equation K1 cos t4 - K2 cos t2 + K3 = cos(t2 - t4)
-    (REFERENCES.md, angles from the ground link O -> G) to 1e-9."""
+    (docs/references.md, angles from the ground link O -> G) to 1e-9."""
     model = four_bar(variant, tilt=True)
     values = np.linspace(0.0, 2 * math.pi, 73)
     r = aerolink.sweep(model, "crank_drive", values)
@@ -558,7 +558,7 @@ def test_four_bar_revolute_closure_equals_rod_variant():
 
 
 # ---------------------------------------------------------------------------------------------
-# Planar slider-crank (REFERENCES.md: Nikravesh, Planar Multibody Dynamics, Ex. 5.1 inputs)
+# Planar slider-crank (docs/references.md: Nikravesh, Planar Multibody Dynamics, Ex. 5.1 inputs)
 # ---------------------------------------------------------------------------------------------
 
 SC_CRANK, SC_ROD = 0.12, 0.26
@@ -583,7 +583,7 @@ def slider_x(theta, r=SC_CRANK, l=SC_ROD):
 
 
 def test_slider_crank_nikravesh():
-    """Nikravesh Ex. 5.1 inputs (REFERENCES.md, recomputed): crank 0.12 m, rod 0.26 m,
+    """Nikravesh Ex. 5.1 inputs (docs/references.md, recomputed): crank 0.12 m, rod 0.26 m,
     theta1 = 65 deg: rod angle -0.431568 rad, slider x 0.286875 m; theta1_dot = 1.6
     rad/s: rod rate -0.343591 rad/s, slider -0.211379 m/s.  Tolerance 1e-6 (6
     decimals).  The sweep's derivatives (per rad of crank) are scaled by 1.6 rad/s.
@@ -655,7 +655,7 @@ def test_units_mm_deg_equal_m_rad():
 
 
 # ---------------------------------------------------------------------------------------------
-# Spatial slider-crank (REFERENCES.md: Haug, Computer Aided Kinematics and Dynamics, sec. 12.2)
+# Spatial slider-crank (docs/references.md: Haug, Computer Aided Kinematics and Dynamics, sec. 12.2)
 # ---------------------------------------------------------------------------------------------
 
 
@@ -699,7 +699,7 @@ HAUG_MODELS = {"yaml-rod-constraint": lambda: aerolink.load(MODELS / "haug_slide
 
 @pytest.mark.parametrize("which", list(HAUG_MODELS))
 def test_haug_spatial_slider_crank(which):
-    """Haug sec. 12.2 (REFERENCES.md): x(phi) = 0.207846, 0.200000, 0.274226,
+    """Haug sec. 12.2 (docs/references.md): x(phi) = 0.207846, 0.200000, 0.274226,
     0.280000 m at phi = 0, 90, 180, 270 deg, tolerance 1e-6 m; the x > 0 root
     (design at phi = 0).  Along the full turn: x(phi) to 1e-10 m and dx/dphi
     (m/deg, the sweep's derivative) to 1e-10 from the closed form.  Both as an
@@ -890,7 +890,7 @@ def test_sweep_holds_other_drivers_at_their_t0_value():
 
 
 # ---------------------------------------------------------------------------------------------
-# Bricard linkage (REFERENCES.md, IFToMM A04): one redundant equation, true mobility 1
+# Bricard linkage (docs/references.md, IFToMM A04): one redundant equation, true mobility 1
 # ---------------------------------------------------------------------------------------------
 
 

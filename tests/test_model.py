@@ -1,8 +1,8 @@
 """The model: building it in code and from a file, immutability, and validation.
 
-Every mistake of issue 2, section 1 ("Bad input ... names the place") must raise
+Every mistake in a model ("bad input names the place") must raise
 ``aerolink.ModelError`` whose ``.location`` is the dotted path of the offending
-entry.  Expected locations and values come from the issue text and from the
+entry.  Expected locations and values come from the README and from the
 seed file ``examples/aileron.yaml`` (the paper's Table 1), not from the code.
 """
 from __future__ import annotations
@@ -33,7 +33,7 @@ def seed() -> Model:
 
 
 def aileron_builder() -> ModelBuilder:
-    """The seed's aileron linkage written out by hand through the Python API (issue 2, sec. 1 and 4)."""
+    """The seed's aileron linkage written out by hand through the Python API."""
     b = ModelBuilder("Aileron control linkage (seed paper, Table 1)",
                      units={"length": "mm", "angle": "deg", "force": "N", "mass": "kg"}, ground="wing")
     b.add_revolute("stick", origin=[0, 0, 0], axis=[1, 0, 0])
@@ -53,11 +53,11 @@ def aileron_builder() -> ModelBuilder:
     for name, p, q in [("EF", "E", "F"), ("AB", "A", "B"), ("CD", "C", "D"), ("A1B1", "A1", "B1"), ("C1D1", "C1", "D1")]:
         b.add_rod(name, p, q)
     b.add_driver("roll_input", {"type": "sine", "amplitude": 14.5, "frequency": 0.5}, coordinate="stick")
-    # issue 4: thin-aerofoil hinge moments of a 25% chord aileron (REFERENCES.md, E = 0.25)
+    # thin-aerofoil hinge moments of a 25% chord aileron (docs/references.md, E = 0.25)
     hm = {"ch0": 0, "ch_alpha": -0.565, "ch_delta": -0.944, "q": 0.001313, "S": 375000, "c": 250, "alpha": 2}
     b.add_surface("right", "aileron_r", "TE_r", hm)
     b.add_surface("left", "aileron_l", "TE_l", hm)
-    # issue 6: mass properties (kg, mm, kg mm^2) and gravity (mm/s^2)
+    # mass properties (kg, mm, kg mm^2) and gravity (mm/s^2)
     for body, mass, com, inertia in [
             ("stick", 1.2, [0, 0, 250], [36000, 36000, 100, 0, 0, 0]),
             ("idler", 0.3, [0, -600, 0], [200, 300, 300, 0, 0, 0]),
@@ -138,7 +138,7 @@ def test_builder_rejects_a_name_defined_twice():
 
 def test_builder_errors_carry_the_location():
     b = aileron_builder()
-    b._d["bodies"]["bellcrank_r"]["joint"]["axis"] = [0, 0, 0]   # the issue's example
+    b._d["bodies"]["bellcrank_r"]["joint"]["axis"] = [0, 0, 0]   # the README's example
     with pytest.raises(ModelError) as e:
         b.build()
     assert e.value.location == "bodies.bellcrank_r.joint.axis"
@@ -442,7 +442,7 @@ def test_validation_error_names_the_place(seed_data, mutate, location, fragment)
     assert str(err).startswith(err.location)
 
 
-def test_zero_axis_message_is_the_issues_example(seed_data):
+def test_zero_axis_message_is_the_readmes_example(seed_data):
     d = copy.deepcopy(seed_data)
     d["bodies"]["bellcrank_r"]["joint"]["axis"] = [0, 0, 0]
     with pytest.raises(ModelError) as e:

@@ -18,7 +18,7 @@ OPT = {"driver": "roll_input",
 
 
 def test_targets_met_cessna_travel():
-    """20 deg up / 15 deg down at full stick (Cessna 172 travel, REFERENCES.md)."""
+    """20 deg up / 15 deg down at full stick (Cessna 172 travel, docs/references.md)."""
     res = optimize(al.load(SEED), OptFile.model_validate(OPT))
     assert res.success
     r = al.sweep(res.model, "roll_input", [-15.0, 15.0], method="newton")

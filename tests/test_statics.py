@@ -1,8 +1,8 @@
-"""Statics along a sweep (issue 4): driver efforts, rod forces, joint reactions, hinge moments.
+"""Statics along a sweep: driver efforts, rod forces, joint reactions, hinge moments.
 
 Every expected value comes from outside ``aerolink.statics``:
 
-- virtual power at every sample (REFERENCES.md, "Stick force by virtual work"):
+- virtual power at every sample (docs/references.md, "Stick force by virtual work"):
   effort * ds + sum_i H_i d(delta_i) + sum of the loads' powers = 0, with the
   surface rates, point rates and body rates taken by finite differences of the
   sweep's deflections, point positions and coordinates (never from ``qd``);
@@ -12,7 +12,7 @@ Every expected value comes from outside ``aerolink.statics``:
   body of one crank and from the balance of the whole mechanism;
 - unit conversions (1 lbf = 4.4482216152605 N exactly, by definition of the
   international pound: 0.45359237 kg x 9.80665 m/s^2);
-- hinge moments H = q S c (C_h0 + b1 alpha + b2 delta), per radian (REFERENCES.md,
+- hinge moments H = q S c (C_h0 + b1 alpha + b2 delta), per radian (docs/references.md,
   "Hinge moments"), trailing edge down positive.
 
 Tolerances: 1e-9 relative for the virtual-power and potential checks (fourth-order
@@ -231,7 +231,7 @@ def test_virtual_power_of_the_flap_actuator_per_mm():
 
 
 def test_stick_force_is_the_sum_of_hinge_moments_times_gearing():
-    """REFERENCES.md: F ds = sum(H_i d delta_i); the effort the driver supplies is its negative."""
+    """docs/references.md: F ds = sum(H_i d delta_i); the effort the driver supplies is its negative."""
     m = aerolink.load(SEED)
     s = np.linspace(-10.0, 10.0, 5)
     res = loads(m, "roll_input", stencil_values(s))
@@ -373,7 +373,7 @@ def crank_rocker(H0=-20000.0, units=None):
 
 
 def rssr(O, u, p, Q, L):
-    """REFERENCES.md, RSSR loop: a cos t + b sin t = d; the root nearest 0."""
+    """docs/references.md, RSSR loop: a cos t + b sin t = d; the root nearest 0."""
     a, b, base = rssr_terms(O, u, p, Q)
     d = L * L - base
     roots = [math.atan2(b, a) + sg * math.acos(d / math.hypot(a, b)) for sg in (1, -1)]
@@ -733,7 +733,7 @@ def test_coefficient_hinge_moment_in_a_radian_model_and_defaults():
 
 def test_seed_hinge_moments_are_the_thin_aerofoil_values():
     """examples/aileron.yaml: E = 0.25 thin aerofoil b1 = -0.565, b2 = -0.944 per rad, q = 1313 Pa,
-    S = 1500 x 250 mm, c = 250 mm, alpha = 2 deg (REFERENCES.md, Hinge moments)."""
+    S = 1500 x 250 mm, c = 250 mm, alpha = 2 deg (docs/references.md, Hinge moments)."""
     m = aerolink.load(SEED)
     res = loads(m, "roll_input", np.linspace(-12.0, 12.0, 5))
     for k in ("right", "left"):
@@ -1011,7 +1011,7 @@ def test_pilot_case_by_hand():
 
 @pytest.mark.parametrize("force_unit, expected", [("N", 67.0 * LBF), ("lbf", 67.0)])
 def test_pilot_case_preset_in_the_models_force_unit(force_unit, expected):
-    """14 CFR 23.397(b): aileron stick 67 lbf (REFERENCES.md), converted to N in an N model."""
+    """14 CFR 23.397(b): aileron stick 67 lbf (docs/references.md), converted to N in an N model."""
     from aerolink.statics import pilot_case
 
     m = crank_rocker_with_grip(units={"force": force_unit})

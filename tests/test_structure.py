@@ -1,11 +1,11 @@
 """Structural analysis: Table 1, Grubler-Kutzbach, true mobility, redundant equations.
 
 Reference values:
-- seed model: the paper's Table 1 (issue 2, sec. 2; REFERENCES.md "Mobility checks"):
+- seed model: the paper's Table 1 (docs/references.md "Mobility checks"):
   6 revolutes x 5 + 5 SS rods x 1 = 35 equations, M = 6 (7 - 1) - 35 = 1;
 - planar four-bar of four revolutes built in 3-D: Grubler 6*3 - 4*5 = -2, mobility 1,
-  three redundant equations (REFERENCES.md);
-- Bricard linkage (IFToMM A04, EXUDYN bricardMechanism.py geometry, REFERENCES.md):
+  three redundant equations (docs/references.md);
+- Bricard linkage (IFToMM A04, EXUDYN bricardMechanism.py geometry, docs/references.md):
   Grubler 0, mobility 1, one redundant equation;
 - hand counts for the small actuator and driver cases below.
 """
@@ -95,7 +95,7 @@ def test_seed_blocks_are_five_closures_and_the_driver(seed):
     assert len(blocks) == 6
     assert all(len(b["equations"]) == 1 and len(b["unknowns"]) == 1 for b in blocks)
     solves = {b["equations"][0]: b["unknowns"][0] for b in blocks}
-    # REFERENCES.md: EF: 2->3, AB: 2->4, CD: 4->5, A1B1: 3->6, C1D1: 6->7
+    # docs/references.md: EF: 2->3, AB: 2->4, CD: 4->5, A1B1: 3->6, C1D1: 6->7
     assert solves == {"roll_input": "stick", "EF": "idler", "AB": "bellcrank_r", "CD": "aileron_r",
                       "A1B1": "bellcrank_l", "C1D1": "aileron_l"}
     order = [b["equations"][0] for b in blocks]
@@ -203,7 +203,7 @@ def test_four_bar_file_is_the_built_model():
 
 
 def test_four_bar_geometry_is_the_published_case():
-    """Link lengths of the drawn position: crank 1, coupler 3, rocker 2.2 (REFERENCES.md)."""
+    """Link lengths of the drawn position: crank 1, coupler 3, rocker 2.2 (docs/references.md)."""
     assert math.dist((0, 1, 0), B_POINT) == pytest.approx(3.0, abs=2e-6)
     assert math.dist((2, 0.5, 0), B_POINT) == pytest.approx(2.2, abs=2e-6)
 

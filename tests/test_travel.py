@@ -1,13 +1,13 @@
-"""Travel summary (issue 4): ends and stops, deflections, gearing, differential, trailing-edge
+"""Travel summary: ends and stops, deflections, gearing, differential, trailing-edge
 travel, transmission angles, toggles, warnings; ``aerolink travel``.
 
 Expected values come from outside ``aerolink.travel``: the stops of the model files
 (examples/aileron.yaml: aileron 20 deg up / 15 deg down, the Cessna 172 figures of
-REFERENCES.md; examples/flap.yaml: 0 to 40 deg), plain sweeps of the kinematics (checked
+docs/references.md; examples/flap.yaml: 0 to 40 deg), plain sweeps of the kinematics (checked
 against the closed forms elsewhere), the chord of the trailing edge's arc
 2 R sin(|delta| / 2), central finite differences for the gearing, the transmission angle
 asin(|d_hat . w_hat|) from the points and axes of the files (w = axis x (pin - origin)),
-and the RSSR closed form of REFERENCES.md for the seed's dead centre of rod CD.
+and the RSSR closed form of docs/references.md for the seed's dead centre of rod CD.
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ SEED = ROOT / "examples" / "aileron.yaml"
 FLAP = ROOT / "examples" / "flap.yaml"
 DEG = math.pi / 180.0
 
-# the body whose coordinate each rod's loop solves, and the rod end on it (REFERENCES.md,
+# the body whose coordinate each rod's loop solves, and the rod end on it (docs/references.md,
 # RSSR: EF 2->3, AB 2->4, CD 4->5, A1B1 3->6, C1D1 6->7)
 SEED_PINS = {"EF": ("idler", "E", "F"), "AB": ("bellcrank_r", "B", "A"), "CD": ("aileron_r", "D", "C"),
              "A1B1": ("bellcrank_l", "B1", "A1"), "C1D1": ("aileron_l", "D1", "C1")}
@@ -253,7 +253,7 @@ def test_cli_bad_threshold_exits_2(capsys, threshold):
 # ---- a dead centre inside the travel -------------------------------------------------------------
 
 def _rssr_roots(O, u, p, Q, L):
-    """REFERENCES.md, RSSR loop: t = atan2(b, a) +/- acos(d / sqrt(a^2 + b^2)) and the ratio."""
+    """docs/references.md, RSSR loop: t = atan2(b, a) +/- acos(d / sqrt(a^2 + b^2)) and the ratio."""
     a, b, base = rssr_terms(O, u, p, Q)
     d = L * L - base
     ratio = abs(d) / math.hypot(a, b)

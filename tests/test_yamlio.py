@@ -1,6 +1,6 @@
 """Model files in YAML: errors with file and line, duplicate keys, round trips, fuzzing.
 
-Properties (issue 2, sec. 1 and 5): a file read back equals the file written;
+Properties: a file read back equals the file written;
 a malformed model file ends in ``ModelError`` and never in another exception.
 """
 from __future__ import annotations

@@ -1,5 +1,5 @@
 name: IFToMM A02 N-four-bar (N = 2), rigid couplers
-# REFERENCES.md: links 1 m and 1 kg; the mechanism passes through singular (horizontal)
+# docs/references.md: links 1 m and 1 kg; the mechanism passes through singular (horizontal)
 # positions.  Three cranks on ground pivots 1 m apart, two couplers of 1 m between the crank
 # tips: two parallelograms in series.  Cranks are uniform bars (1 kg, 1/12 kg m^2 about the
 # centre); each coupler (a rod, massless as a distance equation in MBS min) carries its 1 kg

@@ -1,5 +1,5 @@
 # IFToMM A04 Bricard linkage (Gonzalez et al., Multibody Syst. Dyn. 16:179-190, 2006; IFToMM /
-# lim.ii.udc.es MBS benchmark library, problem A04; REFERENCES.md "Dynamics benchmarks").
+# lim.ii.udc.es MBS benchmark library, problem A04; docs/references.md "Dynamics benchmarks").
 # Five rods of L = 1 m and 1 kg, six revolute joints at (0,0,0), (L,0,0), (L,-L,0), (L,-L,L),
 # (0,-L,L), (0,0,L) with axes y, z, x, y, z, x; the sixth "rod" is the ground.  Gravity 9.81 m/s^2
 # along -y (as in the benchmark description reproduced by OpenSim's MBSbenchmarks and by

@@ -550,9 +550,7 @@ def _sweep_values(args, model) -> np.ndarray:
     if args.steps < 1:
         raise ModelError("--steps", f"must be at least 1, got {args.steps}")
     _count(args.steps, "--steps", args.command)
-    if args.driver not in model.drivers:
-        raise ModelError("--driver", f"unknown driver '{args.driver}' (the model has "
-                         f"{', '.join(model.drivers) or 'none'})")
+    model.check_driver(args.driver, "--driver")
     return np.linspace(args.start, args.stop, args.steps)
 
 

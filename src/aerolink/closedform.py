@@ -6,7 +6,7 @@ form, one after another, sample by sample, in a scalar loop that numba
 compiles to machine code (cached on disk after the first call):
 
 - a coordinate driver: ``q = c(t)``;
-- a revolute coordinate closed by one rod (the RSSR loop of REFERENCES.md):
+- a revolute coordinate closed by one rod (the RSSR loop of docs/references.md):
   ``a cos t + b sin t = d``, ``t = atan2(b, a) + s acos(d / sqrt(a^2 + b^2))``
   with the sign s of the design position's branch; the rod may be driven
   (a linear actuator), so that its length L(t) varies;

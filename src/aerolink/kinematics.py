@@ -565,10 +565,7 @@ class Kinematics:
     def _path(self, driver: str | None) -> _Path:
         if driver is None:
             return self._time
-        if driver not in self.model.drivers:
-            raise ModelError("driver", f"unknown driver '{driver}' (the model has "
-                             f"{', '.join(self.model.drivers) or 'none'})")
-        return _Path(self, driver)
+        return _Path(self, self.model.check_driver(driver))
 
     def simulate(self, times) -> KinematicsResult:
         """Kinematics along the drivers' motion laws at times (N,) s, increasing."""
@@ -762,7 +759,7 @@ class _Stepper:
         return Sample(t, q[0] * self.conv, qd[0] * self.conv, qdd[0] * self.conv, X[0].copy(), V[0].copy(), A[0].copy())
 
 
-def compile(model: Model, method: str = "auto") -> Kinematics:  # noqa: A001 - the API the issue names
+def compile(model: Model, method: str = "auto") -> Kinematics:  # noqa: A001 - the public API's name
     """Compile a model for kinematics (see :class:`Kinematics`)."""
     return Kinematics(model, method)
 
@@ -816,6 +813,4 @@ def sweep(model: Model, driver: str, values, method: str = "auto") -> Kinematics
     The other drivers hold their value at t = 0.  Derivative columns are
     derivatives with respect to the driver's value.
     """
-    if driver not in model.drivers:
-        raise ModelError("driver", f"unknown driver '{driver}' (the model has {', '.join(model.drivers) or 'none'})")
-    return Kinematics(model, method).sweep(driver, values)
+    return Kinematics(model, method).sweep(model.check_driver(driver), values)

@@ -445,6 +445,13 @@ class Model(Strict):
         d = self.drivers[name]
         return d.coordinate is not None and self.coordinate_is_angle(d.coordinate)
 
+    def check_driver(self, name, location: str = "driver") -> str:
+        """`name` if the model has that driver; otherwise ModelError at `location`,
+        listing the drivers it has."""
+        if name not in self.drivers:
+            raise ModelError(location, f"unknown driver '{name}' (the model has {', '.join(self.drivers) or 'none'})")
+        return name
+
     def driver_unit(self, name: str) -> str:
         """Unit of a driver's value: the angle unit for a revolute coordinate, else the length unit."""
         return self.units.angle if self.driver_is_angle(name) else self.units.length
@@ -579,8 +586,8 @@ def _check_references(m: Model) -> None:
                 raise ModelError(f"{loc}.point", f"unknown point '{ld.point}'")
             if m.points[ld.point].body != ld.body:
                 raise ModelError(f"{loc}.point", f"point '{ld.point}' is not on '{ld.body}'")
-        if ld.per_input is not None and ld.per_input.driver not in m.drivers:
-            raise ModelError(f"{loc}.per_input.driver", f"unknown driver '{ld.per_input.driver}'")
+        if ld.per_input is not None:
+            m.check_driver(ld.per_input.driver, f"{loc}.per_input.driver")
 
 
 # ---- building models ---------------------------------------------------------------

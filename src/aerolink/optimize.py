@@ -209,9 +209,7 @@ def _check(model, opt: OptFile) -> None:
         if not (len(parts) == 4 and parts[0] == "points" and parts[1] in model.points and parts[2] == "at"
                 and parts[3] in ("x", "y", "z")):
             raise ModelError(f"variables.{key}", "expected points.<point>.at.<x|y|z> of a point of the model")
-    if opt.driver_name not in model.drivers:
-        raise ModelError("travel.driver" if opt.travel is not None else "driver",
-                         f"unknown driver '{opt.driver_name}' (the model has {', '.join(model.drivers) or 'none'})")
+    model.check_driver(opt.driver_name, "travel.driver" if opt.travel is not None else "driver")
     known = _columns(model, opt.driver_name, [0.0])          # the design position: its columns, not values
     for loc, r in opt.responses():
         col = _parse(r)[1]

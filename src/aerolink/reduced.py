@@ -1,6 +1,6 @@
 """The reduced equations of motion compiled with numba (Kane's equations).
 
-Where the closed-form kernel of issue 3 solves a linkage, it also gives, for
+Where the closed-form kernel solves a linkage, it also gives, for
 the independent coordinates z (the released drivers), every body's pose and
 twist for a unit rate of each z_k (the partial velocities and angular
 velocities) and its accelerations at zdd = 0.  For each body with mass, at

@@ -14,7 +14,7 @@ drivers).  From the multipliers:
   the parent applies to the body, global frame, from the equilibrium of the
   body and everything that hangs on it.
 
-Conventions (../shared/reference/REFERENCES.md): deflection ``delta`` is the
+Conventions (docs/references.md): deflection ``delta`` is the
 surface's rotation on its hinge, trailing edge down positive (against the
 model's ``up``); a positive hinge moment pushes the trailing edge down.
 Units: forces in ``units.force``, moments in force x model length.
@@ -223,7 +223,7 @@ def generalized_forces(cm, X, S, wrenches) -> np.ndarray:
 
 
 PILOT_FORCES = {
-    # limit pilot forces, lbf (14 CFR 23.397(b) and 25.397(c), maximum values; REFERENCES.md)
+    # limit pilot forces, lbf (14 CFR 23.397(b) and 25.397(c), maximum values; docs/references.md)
     "far23-aileron-stick": 67.0, "far23-elevator-stick": 167.0, "far23-elevator-wheel": 200.0,
     "far23-rudder": 200.0, "far25-aileron-stick": 100.0, "far25-elevator-stick": 250.0, "far25-rudder": 300.0,
 }
@@ -319,9 +319,7 @@ class _State:
 
 def _configurations(model, driver, values, kin):
     kin = Kinematics(model) if kin is None else kin
-    if driver not in model.drivers:
-        raise ModelError("driver", f"unknown driver '{driver}' (the model has {', '.join(model.drivers) or 'none'})")
-    r = kin.sweep(driver, values)
+    r = kin.sweep(model.check_driver(driver), values)
     cm = kin.cm
     Q = r.q * np.where(cm.is_angle, model.angle_scale(), 1.0)
     R, t, S = fr = cm.frames(Q)

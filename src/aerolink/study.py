@@ -602,9 +602,7 @@ def run_study(model, study: StudyFile, client=None) -> StudyResult:
         raise ModelError("", "studies need the closed-form path, and this linkage is solved by Newton")
     tr = study.travel
     try:
-        if tr.driver not in model.drivers:
-            raise ModelError("travel.driver", f"unknown driver '{tr.driver}' (the model has "
-                             f"{', '.join(model.drivers) or 'none'})")
+        model.check_driver(tr.driver, "travel.driver")
         grid = tr.grid()
         params = _parameters(model, kin, study)
         responses = _responses(model, kin, study, grid)

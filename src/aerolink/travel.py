@@ -157,8 +157,7 @@ def travel(model, driver: str | None = None, threshold: float = 30.0) -> TravelR
         if len(model.drivers) != 1:
             raise ModelError("driver", f"the model has {len(model.drivers)} drivers; name one")
         driver = next(iter(model.drivers))
-    if driver not in model.drivers:
-        raise ModelError("driver", f"unknown driver '{driver}'")
+    model.check_driver(driver)
     cm = kin.cm
     unit = model.driver_unit(driver)
     angle = model.driver_is_angle(driver)

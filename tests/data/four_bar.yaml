@@ -1,5 +1,5 @@
 # Planar four-bar of four revolute joints, built in 3-D (all axes along z).
-# Geometry: REFERENCES.md, "Planar four-bar (Freudenstein)", published case
+# Geometry: docs/references.md, "Planar four-bar (Freudenstein)", published case
 # (skorbiz/matlab-workspace Kinem.m): crank l1 = 1, coupler l2 = 3, rocker
 # l3 = 2.2, ground pivots (0, 0) and (2, 0.5), drawn at theta1 = pi/2,
 # theta2 = 0.578180, theta3 = 1.335740 (B rounded to 1e-6 m).
