@@ -103,7 +103,7 @@ def rotation(u, angle):
 # ---- aerolink ----------------------------------------------------------------------------------------
 
 def bench_closed_form(model, times, repeats):
-    kin = aerolink.compile(model)
+    kin = aerolink.Kinematics(model)
     if kin.method != "closed-form":
         raise SystemExit(f"aerolink chose {kin.method} for the seed, expected closed-form")
     warm, _ = timed(lambda: kin.simulate(times[:1000]))
@@ -134,7 +134,7 @@ def bench_module_simulate(model, times, repeats):
 
 
 def bench_step(kin_model, steps, repeats):
-    kin = aerolink.compile(kin_model)
+    kin = aerolink.Kinematics(kin_model)
     kin.step(0.0)                    # load the compiled kernel outside the timing
     ts = [float(x) for x in np.linspace(0.0, 2.0, steps)]
     runs = []
@@ -155,7 +155,7 @@ def bench_step(kin_model, steps, repeats):
 
 
 def bench_newton(model, times, kin_cf):
-    kin = aerolink.compile(model, method="newton")
+    kin = aerolink.Kinematics(model, method="newton")
     if kin.method != "newton":
         raise SystemExit("aerolink did not take the Newton path")
     dt, res = timed(lambda: kin.simulate(times))
@@ -391,7 +391,7 @@ def main(argv=None) -> int:
     say(f"seed: {SEED.relative_to(REPO)}, stick(t) = 15 deg sin(2 pi 0.5 t), t in [0, 2] s")
 
     # aerolink at exactly T_CHECK: the reference for fsolve and Exudyn
-    kin_ref = aerolink.compile(model)
+    kin_ref = aerolink.Kinematics(model)
     j_ail = kin_ref.cm.coordinates.index("aileron_r")
 
     say(f"[1] aerolink closed form, kin.simulate, {N:,} samples x {args.repeats}")
@@ -477,7 +477,7 @@ def main(argv=None) -> int:
                         f"{'taskset -c 0' if c_pinned else 'not pinned'}"))
         t_c = 2.0 * (N // 4) / (N - 1)
         names = ("angle (deg)", "rate (deg/s)", "acc (deg/s^2)")
-        kc = aerolink.compile(c_geometry_model(data))
+        kc = aerolink.Kinematics(c_geometry_model(data))
         rc = kc.simulate(np.linspace(0.0, t_c, 1001))
         jc = rc.coordinates.index("aileron_r")
         got = (rc.q[-1, jc], rc.qd[-1, jc], rc.qdd[-1, jc])

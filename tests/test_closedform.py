@@ -341,11 +341,11 @@ def assert_same(a, b, atol=TOL, what=""):
 
 def compile_both(model):
     """The model compiled on each path; the closed form must really be the one used."""
-    cf = aerolink.compile(model, method="closed-form")
-    nw = aerolink.compile(model, method="newton")
+    cf = aerolink.Kinematics(model, method="closed-form")
+    nw = aerolink.Kinematics(model, method="newton")
     assert cf.method == "closed-form"
     assert nw.method == "newton"
-    assert aerolink.compile(model).method == "closed-form"       # "auto" picks it too
+    assert aerolink.Kinematics(model).method == "closed-form"       # "auto" picks it too
     return cf, nw
 
 
@@ -369,7 +369,7 @@ def test_seed_simulate_sine_equals_newton():
     assert_same(cf, nw, what="seed simulate")
     assert set(cf.toggle_ratio) == {"EF", "AB", "CD", "A1B1", "C1D1"}
     assert not nw.toggle_ratio
-    assert aerolink.compile(model).method == "closed-form"
+    assert aerolink.Kinematics(model).method == "closed-form"
 
 
 def test_seed_sweep_equals_newton():
@@ -445,7 +445,7 @@ def test_closed_form_derivatives_match_finite_differences():
     own q, qd, X, V: relative 1e-6 of each column's largest magnitude (the
     truncation error is ~h^2 = 1e-10 relative, round-off ~1e-16 / h = 1e-11)."""
     model = hanging_bodies()
-    kin = aerolink.compile(model, method="closed-form")
+    kin = aerolink.Kinematics(model, method="closed-form")
     mid, h = np.array([0.25, 0.8, 1.3, 1.9]), 1e-5
     r = kin.simulate((mid[:, None] + np.array([-h, 0.0, h])).ravel())
     for f, df in (("q", "qd"), ("qd", "qdd"), ("X", "V"), ("V", "A")):
@@ -467,10 +467,10 @@ def test_models_without_closed_form_fall_back_to_newton(case):
     closed-form block: "auto" uses Newton, "closed-form" raises ModelError (on
     compile, simulate and sweep alike), "newton" works."""
     model = FALLBACK[case]()
-    assert aerolink.compile(model).method == "newton"
-    assert aerolink.compile(model, method="auto").method == "newton"
+    assert aerolink.Kinematics(model).method == "newton"
+    assert aerolink.Kinematics(model, method="auto").method == "newton"
     with pytest.raises(ModelError):
-        aerolink.compile(model, method="closed-form")
+        aerolink.Kinematics(model, method="closed-form")
     driver = next(iter(model.drivers))
     with pytest.raises(ModelError):
         aerolink.simulate(model, [0.0, 0.1], method="closed-form")
@@ -483,7 +483,7 @@ def test_models_without_closed_form_fall_back_to_newton(case):
 
 def test_unknown_method_is_a_model_error():
     with pytest.raises(ModelError, match="method"):
-        aerolink.compile(aerolink.load(SEED), method="closed_form")
+        aerolink.Kinematics(aerolink.load(SEED), method="closed_form")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -495,7 +495,7 @@ def test_unknown_method_is_a_model_error():
 def test_steps_equal_simulate(build):
     """kin.step(t) over a sequence of times equals kin.simulate(times) to 1e-12 in
     every quantity (the step's motion laws are scalar copies of the arrays')."""
-    kin = aerolink.compile(build(), method="closed-form")
+    kin = aerolink.Kinematics(build(), method="closed-form")
     times = np.linspace(0.0, 2.0, 41)
     ref = kin.simulate(times)
     for k, t in enumerate(times):
@@ -537,7 +537,7 @@ def test_step_past_toggle_raises_toggle_error_naming_cd():
     s_star = seed_dead_centre()
     assert s_star == pytest.approx(SEED_DEAD_CENTRE, abs=1e-6)
     t_star = math.asin(s_star / 45.0) / math.pi
-    kin = aerolink.compile(seed_model(amplitude=45.0), method="closed-form")
+    kin = aerolink.Kinematics(seed_model(amplitude=45.0), method="closed-form")
     last = None
     with pytest.raises(ToggleError) as info:
         for t in np.arange(0.0, 0.5, 0.01):
@@ -558,7 +558,7 @@ def test_reset_returns_to_the_design_start(method):
     a step to t = 0 gives q = 0 and the design points, and later steps equal
     those of a freshly compiled model (1e-12)."""
     model = aerolink.load(SEED)
-    kin = aerolink.compile(model, method=method)
+    kin = aerolink.Kinematics(model, method=method)
     for t in (0.3, 0.6, 0.9):
         kin.step(t)
     kin.reset()
@@ -566,7 +566,7 @@ def test_reset_returns_to_the_design_start(method):
     np.testing.assert_allclose(s0.q, 0.0, atol=1e-12)
     np.testing.assert_allclose(s0.X, [p.at for p in model.points.values()], rtol=0, atol=1e-9)
     kin.reset()
-    fresh = aerolink.compile(model, method=method)
+    fresh = aerolink.Kinematics(model, method=method)
     for t in (0.7, 0.4):
         a, b = kin.step(t), fresh.step(t)
         for f in FIELDS:
@@ -581,7 +581,7 @@ def test_reset_returns_to_the_design_start(method):
 def test_chunks_concatenate_to_one_simulate():
     """Chunks of 7 samples, each continuing from the one before, concatenate to one
     simulate (1e-12), toggle ratios included; the same for a sweep's chunks."""
-    kin = aerolink.compile(aerolink.load(SEED), method="closed-form")
+    kin = aerolink.Kinematics(aerolink.load(SEED), method="closed-form")
     times = np.linspace(0.0, 2.0, 45)
     parts = list(kin.chunks(times, size=7))
     assert [len(p) for p in parts] == [7] * 6 + [3]
@@ -745,7 +745,7 @@ def test_impossible_rod_length_raises_assembly_error_on_both_paths(case):
     model, rod = impossible_models()[case]
     driver = next(iter(model.drivers))
     for method in ("closed-form", "newton"):
-        for run in (lambda: aerolink.compile(model, method=method),
+        for run in (lambda: aerolink.Kinematics(model, method=method),
                     lambda: aerolink.simulate(model, [0.0, 0.1], method=method),
                     lambda: aerolink.sweep(model, driver, [0.0, 1.0], method=method)):
             with pytest.raises(AssemblyError) as info:
@@ -767,7 +767,7 @@ def test_closed_form_detects_toggle_between_samples(api):
     model = seed_model(amplitude=45.0)
     with pytest.raises(ToggleError):
         aerolink.simulate(model, [0.0, 1.0], method="newton")
-    kin = aerolink.compile(model, method="closed-form")
+    kin = aerolink.Kinematics(model, method="closed-form")
     with pytest.raises(ToggleError) as info:
         if api == "simulate":
             kin.simulate([0.0, 1.0])
@@ -825,7 +825,7 @@ def test_rod_end_on_a_bracket_fixed_to_the_solved_body_is_closed_form():
     b.add_rod("coupler", "A", "B")
     b.add_driver("drive", {"type": "sine", "amplitude": 1.0, "frequency": 1.0}, coordinate="crank")
     model = b.build()
-    assert aerolink.compile(model).method == "closed-form"
+    assert aerolink.Kinematics(model).method == "closed-form"
     values = np.linspace(0.0, 2 * math.pi, 25)
     assert_same(aerolink.sweep(model, "drive", values, method="closed-form"),
                 aerolink.sweep(model, "drive", values, method="newton"))

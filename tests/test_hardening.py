@@ -9,6 +9,7 @@ beyond a command's limit are refused before anything is allocated.
 from __future__ import annotations
 
 import errno
+import json
 import os
 import signal
 import subprocess
@@ -357,7 +358,7 @@ def test_rig_and_optimize_outputs_keep_the_comments(tmp_path, capsys, model):
     assert comments
     out = tmp_path / "rigged.yaml"
     assert main(["rig", str(model), "--hold", "aileron_r=1", "--adjust", "CD", "--json", "-o", str(out)]) == 0
-    length = float(__import__("json").loads(capsys.readouterr().out)["lengths"]["CD"])
+    length = float(json.loads(capsys.readouterr().out)["lengths"]["CD"])
     text = out.read_text()
     assert [line for line in text.splitlines() if line.lstrip().startswith("#")] == comments
     changed = [(a, b) for a, b in zip(model.read_text().splitlines(), text.splitlines()) if a != b]

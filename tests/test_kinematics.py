@@ -1120,7 +1120,7 @@ def test_rod_length_the_design_cannot_meet_is_named_when_compiled():
     model = seed_with_cd(300.0)
     for method in ("auto", "newton"):
         with pytest.raises(AssemblyError) as info:
-            aerolink.compile(model, method)
+            aerolink.Kinematics(model, method)
         err = info.value
         assert err.constraint == "CD" and err.at == 0.0
         text = str(err)
@@ -1168,7 +1168,7 @@ NOT_REAL = {"text": "abc", "complex": 1 + 2j, "numpy-complex": np.complex128(0.5
 def test_numbers_that_are_not_real_are_model_errors(seed, bad):
     """A string, NaN, a boolean or a complex number (which a float conversion truncates
     silently) as a time, a driver value or a step time is a ModelError naming it."""
-    kin = aerolink.compile(seed)
+    kin = aerolink.Kinematics(seed)
     runs = {"times": [lambda: aerolink.simulate(seed, bad), lambda: kin.simulate(bad), lambda: next(kin.chunks(bad))],
             "values": [lambda: aerolink.sweep(seed, "roll_input", bad), lambda: kin.sweep("roll_input", bad),
                        lambda: next(kin.chunks(bad, "roll_input"))],
@@ -1183,7 +1183,7 @@ def test_numbers_that_are_not_real_are_model_errors(seed, bad):
 
 
 def test_variant_geometry_must_be_real(seed):
-    kin = aerolink.compile(seed)
+    kin = aerolink.Kinematics(seed)
     for kw, where in (({"lengths": {"CD": 650 + 1j}}, "lengths.CD"), ({"points": {"C": ["a", 0, 0]}}, "points.C"),
                       ({"axes": {"stick": [1, 0, float("nan")]}}, "axes.stick")):
         with pytest.raises(ModelError) as info:
@@ -1192,7 +1192,7 @@ def test_variant_geometry_must_be_real(seed):
 
 
 def test_chunk_size_must_be_a_positive_whole_number(seed):
-    kin = aerolink.compile(seed)
+    kin = aerolink.Kinematics(seed)
     for size in (0, -3, 2.5, True):
         with pytest.raises(ModelError, match="size"):
             next(kin.chunks([0.0, 0.1], size=size))
@@ -1200,7 +1200,7 @@ def test_chunk_size_must_be_a_positive_whole_number(seed):
 
 def test_step_takes_real_numbers_as_floats(seed):
     """np.float32 and int times are real numbers: the stick follows its sine, 14.5 sin(pi t)."""
-    kin = aerolink.compile(seed)
+    kin = aerolink.Kinematics(seed)
     amp = SEED_DATA["drivers"]["roll_input"]["motion"]["amplitude"]
     for t in (np.float32(0.25), 1):
         s = kin.step(t)

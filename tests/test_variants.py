@@ -42,7 +42,7 @@ def test_variants_equal_separate_models(seed):
     origin = np.array(seed.bodies["bellcrank_l"].joint.origin) + rng.normal(scale=0.3, size=(N, 3))
     L = seed.rod_length("AB") + rng.normal(scale=0.2, size=N)
     stick = rng.uniform(-15, 15, size=N)
-    kin = al.compile(seed)
+    kin = al.Kinematics(seed)
     r = kin.variants("roll_input", stick, points={"C": C, "D1": D1}, axes={"aileron_r": axis},
                      origins={"bellcrank_l": origin}, lengths={"AB": L})
     assert not r.failed.any()
@@ -58,7 +58,7 @@ def test_variants_equal_separate_models(seed):
 
 
 def test_variants_that_cannot_assemble_are_flagged_not_dropped(seed):
-    kin = al.compile(seed)
+    kin = al.Kinematics(seed)
     L = np.array([seed.rod_length("CD"), 10.0, seed.rod_length("CD")])   # 10 mm cannot reach
     r = kin.variants("roll_input", 0.0, lengths={"CD": L})
     assert r.failed.tolist() == [False, True, False]
@@ -68,7 +68,7 @@ def test_variants_that_cannot_assemble_are_flagged_not_dropped(seed):
 
 def test_variants_keep_nominal_rod_lengths(seed):
     """Moving a hole does not change the rod: with C moved, CD keeps its nominal length."""
-    kin = al.compile(seed)
+    kin = al.Kinematics(seed)
     C = np.array(seed.points["C"].at) + [0.0, 0.0, 1.0]
     r = kin.variants("roll_input", 0.0, points={"C": C[None]})
     p, q = r.point_names.index("C"), r.point_names.index("D")
@@ -83,7 +83,7 @@ def test_variants_keep_nominal_rod_lengths(seed):
 ])
 def test_variants_bad_input(seed, kwargs, location):
     with pytest.raises(ModelError) as e:
-        al.compile(seed).variants("roll_input", 0.0, **kwargs)
+        al.Kinematics(seed).variants("roll_input", 0.0, **kwargs)
     assert e.value.location == location
 
 
@@ -96,7 +96,7 @@ def test_variants_need_the_closed_form():
     b.add_point("L", "rocker", [2, 2.7, 0])
     b.add_revolute_closure("joint", "K", "L", [0, 0, 1])
     b.add_driver("turn", {"type": "constant", "value": 0}, coordinate="crank")
-    kin = al.compile(b.build())
+    kin = al.Kinematics(b.build())
     assert kin.method == "newton"
     with pytest.raises(ModelError):
         kin.variants("turn", 0.0)
@@ -113,7 +113,7 @@ def _assert_failed_rows_are_nan(r, failed):
 def test_one_failing_variant_is_a_bool_array_of_nan_rows(seed):
     """A single variant whose CD (10 mm) cannot reach: failed is a bool array [True], as for
     several variants, and every value of the variant is NaN."""
-    kin = al.compile(seed)
+    kin = al.Kinematics(seed)
     _assert_failed_rows_are_nan(kin.variants("roll_input", 0.0, lengths={"CD": 10.0}), [True])
     _assert_failed_rows_are_nan(kin.variants("roll_input", 0.0, lengths={"CD": [10.0, 20.0]}), [True, True])
     _assert_failed_rows_are_nan(kin.variants("roll_input", 0.0), [False])
@@ -123,7 +123,7 @@ def test_variants_of_the_driver_value_alone_are_each_solved_from_the_design(seed
     """Only the stick's value varies: each variant is solved on its own.  Past the CD loop's
     dead centre (about 39.2 deg of stick) a variant fails; the others equal a Newton sweep
     of the model (1e-9 deg), whatever their order."""
-    kin = al.compile(seed)
+    kin = al.Kinematics(seed)
     values = np.array([10.0, 45.0, -5.0, 0.0])
     r = kin.variants("roll_input", values)
     _assert_failed_rows_are_nan(r, [False, True, False, False])

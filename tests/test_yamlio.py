@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import aerolink
-from aerolink import ModelError, dumps, load, loads, model_from_dict
+from aerolink import ModelError, dumps, load, loads_text, model_from_dict
 from aerolink.yamlio import update_text
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -107,14 +107,14 @@ def test_yaml_syntax_error_in_the_seed_names_its_line(tmp_path):
 
 def test_loads_default_source_name():
     with pytest.raises(ModelError) as e:
-        loads("bodies: [")
+        loads_text("bodies: [")
     assert str(e.value).startswith("<string>")
 
 
 def test_duplicate_body_is_rejected_with_its_line():
     text = SEED_TEXT.replace("  idler:       {joint", "  stick:       {joint")
     with pytest.raises(ModelError) as e:
-        loads(text, "aileron.yaml")
+        loads_text(text, "aileron.yaml")
     first, dup = line_of(text, r"^  stick:", 0), line_of(text, r"^  stick:", 1)
     assert e.value.source == f"aileron.yaml:{dup}"
     assert "duplicate" in e.value.message and "'stick'" in e.value.message
@@ -124,7 +124,7 @@ def test_duplicate_body_is_rejected_with_its_line():
 def test_duplicate_key_inside_a_flow_mapping():
     text = SEED_TEXT.replace("{body: stick, at: [-80, 0, -120]}", "{body: stick, at: [-80, 0, -120], body: idler}")
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert e.value.source == f"f.yaml:{line_of(text, r'^  A:')}"
     assert "'body'" in e.value.message
 
@@ -135,7 +135,7 @@ def test_duplicate_key_in_block_style():
     i = next(k for k, ln in enumerate(lines) if ln.strip().startswith("axis:"))
     dup = lines[:i + 1] + [lines[i]] + lines[i + 1:]
     with pytest.raises(ModelError) as e:
-        loads("\n".join(dup) + "\n", "crank.yaml")
+        loads_text("\n".join(dup) + "\n", "crank.yaml")
     assert e.value.source == f"crank.yaml:{i + 2}"
     assert f"first defined on line {i + 1}" in e.value.message
 
@@ -143,7 +143,7 @@ def test_duplicate_key_in_block_style():
 def test_duplicate_top_level_key():
     text = SEED_TEXT + "name: again\n"
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert e.value.source == f"f.yaml:{len(text.splitlines())}"
 
 
@@ -166,7 +166,7 @@ def test_model_error_has_the_line_of_the_offending_key(old, new, location, key_p
     assert old in BLOCK
     text = BLOCK.replace(old, new, 1)
     with pytest.raises(ModelError) as e:
-        loads(text, "crank.yaml")
+        loads_text(text, "crank.yaml")
     assert e.value.location == location
     assert e.value.source == f"crank.yaml:{line_of(text, key_pattern)}", str(e.value)
     assert str(e.value).startswith(f"crank.yaml:{line_of(text, key_pattern)}: {location}: ")
@@ -183,7 +183,7 @@ def test_model_error_line_in_the_flow_style_seed(tmp_path):
 
 
 def test_block_file_is_valid():
-    m = loads(BLOCK, "crank.yaml")
+    m = loads_text(BLOCK, "crank.yaml")
     assert m.units.length == "m"
     assert m.coordinates() == ("crank",)
 
@@ -200,7 +200,7 @@ points:
   P: {body: b, at: [2, 0, 0]}
   G: {body: ground, at: *o}
 """
-    m = loads(text)
+    m = loads_text(text)
     assert m.bodies["b"].joint.axis == (0.0, 0.0, 1.0)
     assert m.points["G"].at == (0.0, 0.0, 0.0)
 
@@ -219,32 +219,32 @@ bodies:
   b: {joint: {type: revolute, parent: ground, origin: [0, 0, 0], axis: [0, 0, 1]}}
 """
     assert yaml.safe_load(merged) == yaml.safe_load(expanded)      # what YAML itself says
-    assert loads(merged) == loads(expanded)
+    assert loads_text(merged) == loads_text(expanded)
 
 
 def test_reader_error_is_one_line():
     with pytest.raises(ModelError) as e:
-        loads("name: \x00\n", "f.yaml")
+        loads_text("name: \x00\n", "f.yaml")
     assert str(e.value).startswith("f.yaml")
     assert "\n" not in str(e.value)
 
 
 def test_recursive_alias_is_a_model_error():
     with pytest.raises(ModelError) as e:
-        loads("name: &a [*a]\nbodies: {}\n", "f.yaml")
+        loads_text("name: &a [*a]\nbodies: {}\n", "f.yaml")
     assert e.value.source.startswith("f.yaml")
 
 
 @pytest.mark.parametrize("text", ["? [a, b]\n: 1\n", "bodies: {[E, F]: 1}\n"], ids=["block", "flow"])
 def test_complex_key_is_a_model_error(text):
     with pytest.raises(ModelError):
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
 
 
 def test_huge_integer_literal_is_a_model_error():
     text = re.sub(r"amplitude: [0-9.]+", "amplitude: 1" + "0" * 400, SEED_TEXT)
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert e.value.location == "drivers.roll_input.motion.amplitude"
 
 
@@ -253,7 +253,7 @@ def test_huge_integer_literal_is_a_model_error():
 def test_bad_explicit_tag_is_a_model_error(tagged):
     text = re.sub(r"amplitude: [0-9.]+", "amplitude: " + tagged, SEED_TEXT)
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert e.value.source == f"f.yaml:{line_of(text, 'amplitude')}"
 
 
@@ -262,8 +262,8 @@ def test_bad_explicit_tag_is_a_model_error(tagged):
 def test_round_trip_seed():
     m = load(SEED)
     text = dumps(m)
-    assert loads(text) == m
-    assert dumps(loads(text)) == text
+    assert loads_text(text) == m
+    assert dumps(loads_text(text)) == text
     assert model_from_dict(yaml.safe_load(text)) == m
 
 
@@ -390,7 +390,7 @@ def valid_model_dicts(draw):
 def test_round_trip_generated_models(data):
     m = model_from_dict(copy.deepcopy(data))
     text = dumps(m)
-    back = loads(text)
+    back = loads_text(text)
     assert back == m
     assert dumps(back) == text
     assert model_from_dict(m.to_dict()) == m
@@ -462,7 +462,7 @@ def mutated_seeds(draw):
 def _outcome(text):
     """Model or ModelError; anything else fails the test."""
     try:
-        return loads(text, "fuzz.yaml")
+        return loads_text(text, "fuzz.yaml")
     except ModelError as e:
         assert str(e).startswith("fuzz.yaml"), str(e)
         assert "\n" not in str(e), str(e)
@@ -482,7 +482,7 @@ def test_unknown_key_anywhere_is_a_model_error(where, key, value):
     d = copy.deepcopy(SEED_DATA)
     _get(d, where)["zz_" + key] = value
     with pytest.raises(ModelError) as e:
-        loads(yaml.safe_dump(d, sort_keys=False), "fuzz.yaml")
+        loads_text(yaml.safe_dump(d, sort_keys=False), "fuzz.yaml")
     if where in [(), ("units",)] or (len(where) >= 2 and where[0] not in ("units",)):
         # a strict mapping (not a name -> entry table): the unknown key itself is named
         assert e.value.location == ".".join(map(str, where + ("zz_" + key,))), str(e.value)
@@ -507,7 +507,7 @@ def test_deleting_required_keys_is_a_model_error(paths):
         except (KeyError, TypeError):
             pass                     # already gone with its parent
     with pytest.raises(ModelError):
-        loads(yaml.safe_dump(d, sort_keys=False), "fuzz.yaml")
+        loads_text(yaml.safe_dump(d, sort_keys=False), "fuzz.yaml")
 
 
 # text-level mutations of the seed file; explicit '!!int' / '!!float' tags are left out of the
@@ -598,7 +598,7 @@ def test_alias_bomb_in_a_model_entry_is_refused():
     """The bomb inside an entry pydantic would walk (and quote in its message)."""
     text = billion_laughs() + SEED_TEXT.replace("axis: [1, 0, 0]}", "axis: *i}", 1)
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert "expand to more than" in e.value.message
 
 
@@ -616,7 +616,7 @@ def test_a_file_of_too_many_nodes_without_aliases_is_refused(monkeypatch):
     monkeypatch.setattr(aerolink.yamlio, "MAX_NODES", 10)
     text = "name: x\nbodies: [1, 2, 3, 4, 5, 6, 7, 8, 9]\n"        # 1 + 2 keys + 1 + 9 + 1 = 14 nodes
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert e.value.message == "the file holds more than 10 nodes" and e.value.source == "f.yaml:1"
 
 
@@ -626,11 +626,11 @@ def test_expanded_size_counts_every_node_of_the_expanded_tree(monkeypatch):
     text = "a: &a [x, x, x]\nb: [*a, *a]\n"
     monkeypatch.setattr(aerolink.yamlio, "MAX_NODES", 16)
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert "expand" not in e.value.message              # read, then refused as a model
     monkeypatch.setattr(aerolink.yamlio, "MAX_NODES", 15)
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert e.value.message == "YAML aliases expand to more than 15 nodes"
     assert e.value.source == "f.yaml:1"                  # the root mapping is the first node over
 
@@ -640,14 +640,14 @@ def test_expanded_size_counts_every_node_of_the_expanded_tree(monkeypatch):
                                         ("bodies:\n  a: &j\n    joint: [1, *j]\n", 2)])   # the anchor
 def test_recursive_alias_names_its_line(text, line):
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert e.value.source == f"f.yaml:{line}"
     assert "recursive alias" in e.value.message
 
 
 def test_too_deep_nesting_is_a_model_error():
     with pytest.raises(ModelError) as e:
-        loads("name: " + "[" * 5000 + "]" * 5000 + "\n", "f.yaml")
+        loads_text("name: " + "[" * 5000 + "]" * 5000 + "\n", "f.yaml")
     assert e.value.source == "f.yaml" and "too deep" in e.value.message
 
 
@@ -688,8 +688,8 @@ bodies:
   idler: {joint: &k {type: revolute, parent: wing, origin: [0, 1, 0], axis: [0, 0, 1], min: -5}}
   tab: {joint: ENTRY}
 """
-    m = loads(text.replace("ENTRY", entry))
-    assert m == loads(text.replace("ENTRY", expanded).replace("&j ", "").replace("&k ", ""))
+    m = loads_text(text.replace("ENTRY", entry))
+    assert m == loads_text(text.replace("ENTRY", expanded).replace("&j ", "").replace("&k ", ""))
 
 
 def test_merged_mapping_with_its_own_override_read_after_its_user(tmp_path):
@@ -715,7 +715,7 @@ def test_merged_mapping_with_its_own_override_read_after_its_user(tmp_path):
 def test_a_key_written_twice_beside_a_merge_is_a_duplicate(entry):
     text = MERGE_BASE.replace("{joint: {", "{joint: &j {") + f"  tab: {{joint: {entry}}}\n"
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert "duplicate key 'axis'" in e.value.message
     assert e.value.source == f"f.yaml:{line_of(text, '^  tab:')}"
 
@@ -723,7 +723,7 @@ def test_a_key_written_twice_beside_a_merge_is_a_duplicate(entry):
 def test_error_in_a_merged_entry_names_a_line():
     text = MERGE_BASE + "  tab: {<<: *b, colour: red}\n"
     with pytest.raises(ModelError) as e:
-        loads(text, "f.yaml")
+        loads_text(text, "f.yaml")
     assert e.value.location == "bodies.tab.colour"
     assert e.value.source == f"f.yaml:{line_of(text, '^  tab:')}"
 
@@ -734,7 +734,7 @@ def test_error_in_a_merged_entry_names_a_line():
 def test_bad_point_name_has_the_line_of_its_key(bad):
     text = BLOCK.replace("  G:\n", f"  {bad}:\n")
     with pytest.raises(ModelError) as e:
-        loads(text, "crank.yaml")
+        loads_text(text, "crank.yaml")
     name = yaml.safe_load(bad)
     assert e.value.location == f"points.{name}"
     assert e.value.source == f"crank.yaml:{line_of(text, '^  ' + re.escape(bad) + ':')}"
@@ -896,7 +896,7 @@ ROUTES = ["in place", "round trip"]
 
 
 def rewrite(route: str, text: str, model) -> str:
-    old, new = loads(text).to_dict(), model.to_dict()
+    old, new = loads_text(text).to_dict(), model.to_dict()
     if route == "in place":
         out = aerolink.yamlio._edit_in_place(text, old, new)
         assert out is not None, "expected an edit in place"
@@ -912,7 +912,7 @@ def test_update_text_of_the_seed_changes_only_the_changed_values():
     d["bodies"]["aileron_r"]["joint"]["axis"] = [0.0, 1.0, 0.01]
     new = model_from_dict(d)
     text = update_text(SEED_TEXT, new)
-    assert loads(text) == new
+    assert loads_text(text) == new
     old_ar, new_ar = (f"  aileron_r:   {{joint: {{type: revolute, parent: wing, origin: [600, 2580, 0], "
                       f"axis: {axis}, min: -20, max: 15}}," for axis in ("[0, 1, 0]", "[0, 1, 0.01]"))
     assert _diff(SEED_TEXT, text) == [
@@ -931,7 +931,7 @@ def test_update_text_keeps_comments_and_leaves_defaults_out(route):
     d["points"]["C"]["at"] = [-50.5, 2561.284, -120.0]
     new = model_from_dict(d)
     text = rewrite(route, SEED_TEXT, new)
-    assert loads(text) == new
+    assert loads_text(text) == new
     assert _comments(text) == _comments(SEED_TEXT) and len(_comments(SEED_TEXT)) > 10
     assert yaml.safe_load(text)["constraints"]["CD"] == {"type": "rod", "between": ["C", "D"], "length": 655.25}
     assert "restitution" not in text and "offset" not in text
@@ -940,20 +940,20 @@ def test_update_text_keeps_comments_and_leaves_defaults_out(route):
 @pytest.mark.parametrize("route", ROUTES)
 def test_update_text_changes_only_the_changed_lines(route):
     """In a block-style file every other line is kept byte for byte, by either route."""
-    m = loads(BLOCK)
+    m = loads_text(BLOCK)
     d = m.to_dict()
     d["constraints"]["link"]["length"] = 2.125
     d["points"]["P"]["at"] = [1.0, 0.0, 0.25]
     new = model_from_dict(d)
     text = rewrite(route, BLOCK, new)
-    assert loads(text) == new
+    assert loads_text(text) == new
     assert _diff(BLOCK, text) == ["-     at: [1, 0, 0]", "+     at: [1, 0, 0.25]",
                                   "-     length: 2", "+     length: 2.125"]
 
 
 def test_update_text_adds_and_removes_keys():
     """Keys gone and keys added to block mappings: the round trip."""
-    m = loads(BLOCK)
+    m = loads_text(BLOCK)
     d = m.to_dict()
     del d["constraints"]["link"]["length"]                          # back to the design distance, 2
     d["bodies"]["crank"]["joint"] |= {"min": -30.0, "max": 30.0}     # new keys
@@ -961,7 +961,7 @@ def test_update_text_adds_and_removes_keys():
     new = model_from_dict(d)
     assert aerolink.yamlio._edit_in_place(BLOCK, m.to_dict(), d) is None
     text = update_text(BLOCK, new)
-    assert loads(text) == new
+    assert loads_text(text) == new
     assert "length: 2\n" not in text and _comments(text) == _comments(BLOCK)
 
 
@@ -974,7 +974,7 @@ def test_update_text_adds_keys_to_flow_mappings(route):
     d["units"]["force"] = "lbf"
     new = model_from_dict(d)
     out = rewrite(route, text, new)
-    assert loads(out) == new and "# none yet" in out
+    assert loads_text(out) == new and "# none yet" in out
     if route == "in place":
         assert _diff(text, out) == [
             "- units: {length: mm, angle: deg, force: N, mass: kg}   # optional; defaults; also m, in, rad, lbf, lb",
@@ -989,28 +989,28 @@ def test_update_text_adds_keys_to_flow_mappings(route):
 @pytest.mark.parametrize("value", [1e-20, 1e16, -2.5e-300, 0.1 + 0.2])
 def test_update_text_writes_floats_yaml_reads_back(route, value):
     """ruamel.yaml writes 1e-20, which YAML 1.1 (PyYAML, the reader) takes for a string."""
-    d = loads(BLOCK).to_dict()
+    d = loads_text(BLOCK).to_dict()
     d["points"]["P"]["at"] = [1.0, value, 0.0]
     new = model_from_dict(d)
-    assert loads(rewrite(route, BLOCK, new)).points["P"].at == (1.0, value, 0.0)
+    assert loads_text(rewrite(route, BLOCK, new)).points["P"].at == (1.0, value, 0.0)
 
 
 @pytest.mark.parametrize("route", ROUTES)
 @pytest.mark.parametrize("name", ["yes", "on", "null", "1:30", "x # y", "a: b", "", "tab\there"])
 def test_update_text_quotes_strings_yaml_would_misread(route, name):
-    d = loads(BLOCK).to_dict() | {"name": name}
+    d = loads_text(BLOCK).to_dict() | {"name": name}
     new = model_from_dict(d)
-    assert loads(rewrite(route, BLOCK, new)).name == name
+    assert loads_text(rewrite(route, BLOCK, new)).name == name
 
 
 @pytest.mark.parametrize("name", ["yes", "on", "Off", "null", "true", "n"])
 def test_update_text_quotes_new_keys_yaml_would_misread(name):
     """A new point named 'yes' is a key YAML 1.1 reads unquoted as a boolean."""
     for text in (BLOCK, SEED_TEXT):                                 # a block and a flow 'points'
-        d = loads(text).to_dict()
+        d = loads_text(text).to_dict()
         d["points"][name] = {"body": d["points"]["P" if "P" in d["points"] else "A"]["body"], "at": [0.5, 0.0, 0.0]}
         new = model_from_dict(d)
-        assert loads(update_text(text, new)) == new
+        assert loads_text(update_text(text, new)) == new
 
 
 ALIASED = """\
@@ -1033,21 +1033,21 @@ points:
     (("points", "G", "at"), [0.0, 0.0, 7.0]),                    # an alias of a's origin
 ])
 def test_update_text_changes_one_use_of_a_shared_value(path, value):
-    m = loads(ALIASED)
+    m = loads_text(ALIASED)
     new = model_from_dict(_changed(m.to_dict(), path, value))
     text = update_text(ALIASED, new)
-    assert loads(text) == new                                     # the other uses keep their value
+    assert loads_text(text) == new                                     # the other uses keep their value
     assert "# tip" in text and "# hinges share" in text
 
 
 def test_update_text_of_an_unchanged_model_is_the_text_itself():
-    assert update_text(BLOCK, loads(BLOCK)) == BLOCK
-    assert loads(update_text(SEED_TEXT, load(SEED))) == load(SEED)
+    assert update_text(BLOCK, loads_text(BLOCK)) == BLOCK
+    assert loads_text(update_text(SEED_TEXT, load(SEED))) == load(SEED)
 
 
 def test_update_text_refuses_a_text_that_is_not_a_model():
     with pytest.raises(ModelError):
-        update_text("bodies: {}\n", loads(BLOCK))
+        update_text("bodies: {}\n", loads_text(BLOCK))
 
 
 NUM = st.floats(-1e4, 1e4, allow_nan=False, allow_infinity=False)
@@ -1078,5 +1078,5 @@ def test_update_text_round_trips_generated_changes(data, draw):
     except ModelError:
         assume(False)
     for out in (update_text(text, new), rewrite("round trip", text, new)):
-        assert loads(out) == new
+        assert loads_text(out) == new
         assert _comments(out) == _comments(text)

@@ -1,6 +1,6 @@
 """Position, velocity and acceleration analysis along a motion: simulate, sweep, step.
 
-`compile` turns a model into a :class:`Kinematics` object that solves it by
+:class:`Kinematics` (``Kinematics(model, method)``) compiles a model once and solves it by
 one of two paths, with the same results (to 1e-9):
 
 - closed form (:mod:`aerolink.closedform`), when the block-triangular
@@ -463,7 +463,7 @@ CHUNK = 1 << 16
 
 
 class Kinematics:
-    """A model compiled once for kinematics: ``kin = aerolink.compile(model)``.
+    """A model compiled once for kinematics: ``kin = aerolink.Kinematics(model)``.
 
     Parameters
     ----------
@@ -757,11 +757,6 @@ class _Stepper:
             raise SolveError(f"no closed-form solution at t = {t:g} s")
         self.state = (t, q[0].copy())
         return Sample(t, q[0] * self.conv, qd[0] * self.conv, qdd[0] * self.conv, X[0].copy(), V[0].copy(), A[0].copy())
-
-
-def compile(model: Model, method: str = "auto") -> Kinematics:  # noqa: A001 - the public API's name
-    """Compile a model for kinematics (see :class:`Kinematics`)."""
-    return Kinematics(model, method)
 
 
 def design_check(model: Model) -> None:

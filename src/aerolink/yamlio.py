@@ -206,7 +206,7 @@ def _located(e: ModelError, node, source: str) -> ModelError:
     return e.with_source(f"{source}:{_line_of(node, e.location)}")
 
 
-def loads(text: str, source: str = "<string>") -> Model:
+def loads_text(text: str, source: str = "<string>") -> Model:
     """Read a model from YAML text.  Raises ModelError with ``source:line``."""
     node, data = _parse(text, source)
     if data is None:
@@ -244,7 +244,7 @@ def load(path: str | os.PathLike) -> Model:
     ModelError
         For a missing or unreadable file or any problem in it, with file and line.
     """
-    return loads(_read(path), str(path))
+    return loads_text(_read(path), str(path))
 
 
 def load_validated(path: str | os.PathLike, schema):
@@ -269,7 +269,7 @@ def load_validated(path: str | os.PathLike, schema):
 
 
 def dumps(model: Model) -> str:
-    """YAML text of a model; ``loads(dumps(m)) == m``."""
+    """YAML text of a model; ``loads_text(dumps(m)) == m``."""
     return yaml.safe_dump(model.to_dict(), sort_keys=False, default_flow_style=None)
 
 
@@ -280,7 +280,7 @@ def update_text(text: str, model: Model) -> str:
 
     Only the values that differ between the model `text` describes and `model`
     are written (changed leaves and lists, new keys, keys that are gone); the rest
-    keeps its text, and defaults the file leaves out stay out.  ``loads(result)
+    keeps its text, and defaults the file leaves out stay out.  ``loads_text(result)
     == model``.
 
     When every change is a value replaced in place or a key added to a flow
@@ -295,7 +295,7 @@ def update_text(text: str, model: Model) -> str:
     ModelError
         When `text` is not a valid model.
     """
-    old = loads(text).to_dict()
+    old = loads_text(text).to_dict()
     new = model.to_dict()
     edited = _edit_in_place(text, old, new)
     return edited if edited is not None else _round_trip(text, old, new)
