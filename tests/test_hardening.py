@@ -378,3 +378,24 @@ def test_rig_and_optimize_outputs_keep_the_comments(tmp_path, capsys, model):
     assert [line for line in text.splitlines() if line.lstrip().startswith("#")] == comments
     r = al.sweep(al.load(out), "roll_input", [14.0], method="newton")
     assert r.coordinate("aileron_r")[0] == pytest.approx(-19.0, abs=1e-3)
+
+
+def test_a_singular_matrix_is_a_solve_error(capsys, model, monkeypatch):
+    import numpy as np
+
+    from aerolink.errors import SolveError
+    from aerolink.solver import solve_linear
+
+    np.testing.assert_allclose(solve_linear(np.array([[2.0, 1.0], [1.0, 3.0]]), np.array([3.0, 5.0]), "A"),
+                               [0.8, 1.4], rtol=1e-15)
+    with pytest.raises(SolveError, match="the test matrix is singular"):
+        solve_linear(np.array([[1.0, 2.0], [2.0, 4.0]]), np.ones(2), "the test matrix")
+    # one the library did not name still ends in one line and exit 3
+    from aerolink import kinematics
+
+    def singular(*a, **k):
+        raise np.linalg.LinAlgError("Singular matrix")
+
+    monkeypatch.setattr(kinematics.Kinematics, "chunks", singular)
+    assert main(["simulate", str(model), "--t-end", "0.1", "--dt", "0.05"]) == 3
+    assert "singular" in one_line(capsys.readouterr().err)

@@ -710,6 +710,8 @@ def main(argv=None) -> int:
             signum = getattr(e, "signum", signal.SIGINT)
             name = "" if signum == signal.SIGINT else f" ({signal.Signals(signum).name})"
             return _fail(f"interrupted{name}; nothing written", 128 + signum)
+        except np.linalg.LinAlgError as e:    # a singular matrix the library did not name
+            return _fail(f"cannot solve: a singular matrix ({e})", 3)
         except MemoryError:
             return _fail("error: out of memory; nothing written (try fewer samples)", 2)
         except OSError as e:               # a full disk, a folder made read-only during the run

@@ -51,6 +51,7 @@ import numpy as np
 from .errors import ModelError, SolveError, ToggleError
 from .kinematics import Kinematics, KinematicsResult, _rod_terms
 from .statics import LoadsResult, applied_wrenches, generalized_forces
+from .solver import solve_linear
 from .tables import ColumnTable
 from .units import FORCE_UNITS, LENGTH_UNITS, MASS_UNITS
 
@@ -561,7 +562,7 @@ class Dynamics:
             eq = eq_at(t, y)
             j, _, _, e, _ = stops[which]
             zd, Bj = y[k:2 * k], eq.B[j]
-            Minv_B = np.linalg.solve(eq.Mr, Bj)
+            Minv_B = solve_linear(eq.Mr, Bj, f"the reduced mass matrix at t = {t:.6g} s")
             vn = Bj @ zd
             rebound = e if e * abs(vn) > stick[j] else 0.0
             zd_new = zd - (1.0 + rebound) * vn / (Bj @ Minv_B) * Minv_B
@@ -605,10 +606,10 @@ class Dynamics:
         """zdd and, with coordinate `held` resting on a stop, the stop's force along it
         (a Lagrange multiplier: Mr zdd = Fr + B_j^T lambda with B_j zdd + b_j = 0)."""
         if held is None:
-            return np.linalg.solve(eq.Mr, eq.Fr), 0.0
+            return solve_linear(eq.Mr, eq.Fr, "the reduced mass matrix"), 0.0
         k, Bj = len(eq.Fr), eq.B[held]
         K = np.block([[eq.Mr, Bj[:, None]], [Bj[None, :], np.zeros((1, 1))]])
-        x = np.linalg.solve(K, np.concatenate([eq.Fr, [-eq.b[held]]]))
+        x = solve_linear(K, np.concatenate([eq.Fr, [-eq.b[held]]]), "the reduced mass matrix with a stop held")
         return x[:k], -x[k]
 
     def _integrand(self, stuck, stops, eq_at, failure, last):

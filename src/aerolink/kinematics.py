@@ -28,7 +28,7 @@ from .compiled import CompiledModel, compile_model
 from .errors import AssemblyError, ModelError, SolveError, ToggleError
 from .model import Model
 from .tables import ColumnTable
-from .solver import RESIDUAL_TOL, PositionSolver, Stuck, Target, toggle_error
+from .solver import RESIDUAL_TOL, PositionSolver, Stuck, Target, solve_linear, toggle_error
 from .structure import analyse
 
 
@@ -684,8 +684,10 @@ class Kinematics:
                              + ", ".join(f"{d} = {v:.6g}" for d, v in zip(cm.driver_names, c[0] / cm.driver_scale)))
         rows = self.newton.rows
         J = cm.jacobian(q[None])[0][rows]
-        qd = np.linalg.solve(J, -cm.phi_t(L, Ld, cd)[0, rows])
-        qdd = np.linalg.solve(J, cm.gamma(q[None], qd[None], L, Ld, Ldd, cdd)[0, rows])
+        where = "the constraint Jacobian at " + ", ".join(f"{d} = {v:.6g}" for d, v in
+                                                            zip(cm.driver_names, c[0] / cm.driver_scale))
+        qd = solve_linear(J, -cm.phi_t(L, Ld, cd)[0, rows], where)
+        qdd = solve_linear(J, cm.gamma(q[None], qd[None], L, Ld, Ldd, cdd)[0, rows], where)
         return q, qd, qdd
 
     def step(self, t: float) -> Sample:

@@ -56,6 +56,16 @@ class Stuck(Exception):
         super().__init__(reason)
 
 
+def solve_linear(A, b, what: str) -> np.ndarray:
+    """``np.linalg.solve(A, b)``, with a singular `A` reported as SolveError naming
+    `what` (e.g. "the constraint Jacobian"): a linkage that cannot be solved there,
+    not a bug."""
+    try:
+        return np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        raise SolveError(f"{what} is singular") from None
+
+
 def toggle_error(names: list, where: str, at: float) -> ToggleError:
     """The error for a dead centre of the loop of constraints `names`, last solved at `where`."""
     return ToggleError(f"{', '.join(names)}: dead centre (toggle) reached at {where}; the linkage cannot move past it "
@@ -120,7 +130,7 @@ class PositionSolver:
         """dq/du along the path (from Phi_q dq/du = -Phi_u)."""
         J = self.jacobian(q) if J is None else J
         phi_u = self.cm.phi_t(t.L[None], t.Lu[None], t.cu[None])[0, self.rows]
-        return np.linalg.solve(J, -phi_u)
+        return solve_linear(J, -phi_u, "the constraint Jacobian")
 
     def newton(self, q, t: Target):
         """Solve Phi(q) = 0 from q.  Returns (q, converged, iterations)."""
