@@ -34,7 +34,8 @@ from ._schema import Name, Num, PosNum, Strict
 from .errors import ModelError, SolveError
 from .kinematics import Kinematics
 from .model import model_from_dict
-from .study import Travel, _source_line, parse_response
+from .study import Travel, parse_response
+from .yamlio import locate
 
 MAX_ITERATIONS = 200
 """SLSQP iterations at most."""
@@ -224,9 +225,7 @@ def optimize(model, opt: OptFile) -> OptResult:
     try:
         _check(model, opt)
     except ModelError as e:                     # a problem of the file, not of the model
-        if opt._source is None:
-            raise
-        raise e.with_source(_source_line(opt._source, e.location)) from None
+        raise locate(e, opt._source) from None
     base = model.to_dict()
     keys = list(opt.variables)
     driver = opt.driver_name

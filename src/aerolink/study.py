@@ -57,6 +57,7 @@ from pydantic import BeforeValidator, Field, PrivateAttr, field_validator, model
 from ._schema import Name, Num, Strict
 from .errors import ModelError
 from .kinematics import Kinematics
+from .yamlio import locate
 
 MAX_SAMPLES = 10_000_000
 """Evaluated samples per study (random, lhs and factorial rows; n (d + 2) for sobol):
@@ -240,34 +241,6 @@ def load_study(path) -> StudyFile:
     study = load_validated(path, StudyFile)
     study._source = str(path)
     return study
-
-
-def _source_line(path: str | None, location: str) -> str | None:
-    """``path:line`` of the entry at a dotted location in a YAML file (``path`` alone
-    when the entry is not found, None without a path).  Keys may hold dots
-    (``parameters.points.C.at``); a list item is named by its index or its text
-    (``responses.q:aileron_r@15``)."""
-    import yaml
-
-    if path is None:
-        return None
-    try:
-        with open(path, encoding="utf-8") as f:
-            node = yaml.compose(f, Loader=yaml.SafeLoader)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
-        return str(path)
-    line, rest = None, location
-    while node is not None and rest:
-        items = (((str(k.value), k, v) for k, v in node.value) if isinstance(node, yaml.MappingNode) else
-                 ((key, v, v) for i, v in enumerate(node.value)
-                  for key in {str(i), str(getattr(v, "value", ""))}) if isinstance(node, yaml.SequenceNode) else ())
-        best = max(((key, k, v) for key, k, v in items if rest == key or rest.startswith(key + ".")),
-                   key=lambda kv: len(kv[0]), default=None)
-        if best is None:
-            break
-        key, k, node = best
-        line, rest = k.start_mark.line + 1, rest[len(key) + 1:]
-    return f"{path}:{line}" if line else str(path)
 
 
 def _transmission(kin, r, rod: str, kw) -> np.ndarray:
@@ -607,9 +580,7 @@ def run_study(model, study: StudyFile, client=None) -> StudyResult:
         params = _parameters(model, kin, study)
         responses = _responses(model, kin, study, grid)
     except ModelError as e:                     # a problem of the study file, not of the model
-        if study._source is None:
-            raise
-        raise e.with_source(_source_line(study._source, e.location)) from None
+        raise locate(e, study._source) from None
     D, S = _offsets(params, study)
     table, draws = _draws(params, D)
     out, failed = _evaluate(model, tr.driver, grid, draws, responses, client)

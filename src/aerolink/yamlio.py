@@ -192,10 +192,15 @@ def _line_of(node, location: str) -> int:
             rest = rest[len(hit[0].value) + 1:]
             node = hit[1]
         elif isinstance(node, yaml.SequenceNode):
-            head, _, rest = rest.partition(".")
-            if not head.isdigit() or int(head) >= len(node.value):
+            # an item by its index, or a scalar item by its text (a study's 'responses.q:aileron_r@15')
+            hit = None
+            for i, v in enumerate(node.value):
+                for key in {str(i), v.value if isinstance(v, yaml.ScalarNode) else str(i)}:
+                    if (rest == key or rest.startswith(key + ".")) and (hit is None or len(key) > len(hit[0])):
+                        hit = (key, v)
+            if hit is None:
                 break
-            node = node.value[int(head)]
+            rest, node = rest[len(hit[0]) + 1:], hit[1]
             line = node.start_mark.line + 1
         else:
             break
@@ -204,6 +209,19 @@ def _line_of(node, location: str) -> int:
 
 def _located(e: ModelError, node, source: str) -> ModelError:
     return e.with_source(f"{source}:{_line_of(node, e.location)}")
+
+
+def locate(e: ModelError, path) -> ModelError:
+    """`e`, raised while checking the YAML file `path` against something outside it
+    (a study or optimisation file against its model), with ``path:line`` of the entry
+    at ``e.location``; `e` unchanged without a path."""
+    if path is None:
+        return e
+    try:
+        node, _ = _parse(_read(path), str(path))
+    except ModelError:                  # the file changed under us: name it without a line
+        return e.with_source(str(path))
+    return e.with_source(str(path)) if node is None else _located(e, node, str(path))
 
 
 def loads_text(text: str, source: str = "<string>") -> Model:
