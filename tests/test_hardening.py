@@ -399,3 +399,21 @@ def test_a_singular_matrix_is_a_solve_error(capsys, model, monkeypatch):
     monkeypatch.setattr(kinematics.Kinematics, "chunks", singular)
     assert main(["simulate", str(model), "--t-end", "0.1", "--dt", "0.05"]) == 3
     assert "singular" in one_line(capsys.readouterr().err)
+
+
+def test_initial_state_of_a_rod_driven_actuator():
+    """The flap's actuator is a rod driver: its initial extension (mm) and rate (mm/s)
+    are the forward dynamics' initial state, in kernel units (mm, so unchanged)."""
+    import numpy as np
+
+    import aerolink as al
+    from aerolink.dynamics import Dynamics
+
+    d = al.load(ROOT / "examples" / "flap.yaml").to_dict()
+    d["initial"] = {"stroke": {"q": 12.5, "qd": -3.0}}
+    z0, zd0 = Dynamics(al.model_from_dict(d)).initial()
+    np.testing.assert_array_equal(z0, [12.5])
+    np.testing.assert_array_equal(zd0, [-3.0])
+    d["initial"] = {"nothing": {"q": 1.0}}
+    with pytest.raises(al.ModelError, match="initial.nothing"):
+        al.model_from_dict(d)

@@ -575,8 +575,9 @@ def _check_references(m: Model) -> None:
             if el.free_play < 0:
                 raise ModelError(f"{loc}.free_play", "must be zero or positive")
     for name in m.initial:
-        if name not in m.bodies or m.bodies[name].joint.type == "fixed":
-            raise ModelError(f"initial.{name}", f"'{name}' is not a body with a coordinate")
+        rod_driver = name in m.drivers and m.drivers[name].constraint is not None
+        if not rod_driver and (name not in m.bodies or m.bodies[name].joint.type == "fixed"):
+            raise ModelError(f"initial.{name}", f"'{name}' is neither a body with a coordinate nor a driver of a rod")
     for name, ld in m.loads.items():
         loc = f"loads.{name}"
         if ld.body != m.ground and ld.body not in m.bodies:

@@ -12,9 +12,9 @@ An optimisation file::
     constraints:                                 # inequalities on responses
       - {response: min(transmission:CD), min: 45}
 
-Responses are those of `aerolink study` plus ``transmission:<rod>`` (deg): a
-column at a driver value (``@15``) or its ``min(...)``/``max(...)`` over the
-``travel``.  Without a travel (``driver: <name>`` in its place) the sweep runs
+Responses are those of `aerolink study` without its ``loads`` columns (the
+kinematic columns and ``transmission:<rod>``, deg): a column at a driver value
+(``@15``) or its ``min(...)``/``max(...)`` over the ``travel``.  Without a travel (``driver: <name>`` in its place) the sweep runs
 from the smallest to the largest ``@`` value (:data:`SPAN_STEPS` values plus
 the ``@`` values), and a file with a min/max but no ``@`` value is refused.
 Rods without an explicit
