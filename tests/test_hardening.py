@@ -417,3 +417,23 @@ def test_initial_state_of_a_rod_driven_actuator():
     d["initial"] = {"nothing": {"q": 1.0}}
     with pytest.raises(al.ModelError, match="initial.nothing"):
         al.model_from_dict(d)
+
+
+def test_the_package_loads_its_kernels_only_when_asked():
+    """`import aerolink` and the command line's own imports do not load numba or the
+    kernels, so that bad input is answered at once; every public name still resolves."""
+    code = ("import sys, aerolink, aerolink.cli; print('numba' in sys.modules, 'aerolink.kinematics' in sys.modules); "
+            "print(all(getattr(aerolink, n) is not None for n in aerolink.__all__))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.stdout.split() == ["False", "False", "True"], r.stderr
+
+
+def test_an_alias_bomb_is_refused_by_the_command_line(tmp_path, capsys):
+    lines = ['a: &a ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]']
+    for prev, name in zip("abcdefgh", "bcdefghi"):
+        lines.append(f"{name}: &{name} [" + ", ".join([f"*{prev}"] * 9) + "]")     # 9^9 = 387 million leaves
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text("\n".join(lines) + "\n")
+    assert bomb.stat().st_size < 4096
+    assert main(["check", str(bomb)]) == 2
+    assert "1,000,000" in one_line(capsys.readouterr().err)
