@@ -7,6 +7,12 @@ the real-time stepping API (no numpy overhead per call).  Values are in the
 model's units of the driven quantity: the model angle unit for a revolute
 coordinate, the model length unit for a prismatic coordinate or a rod's
 extension.  Conversion to radians happens in the compiled model, not here.
+
+Between samples a law may pass a value no sample shows (a sine's crest, a
+table's overshoot).  Every law therefore also gives, through `_Extrema`, its
+local extrema (``critical_times``), the exact range of its value over each
+sample interval (``ranges``) and the first time it leaves a given range
+(``first_exit``).
 """
 from __future__ import annotations
 
@@ -29,7 +35,112 @@ def _times(t) -> np.ndarray:
     return a.astype(float, copy=False)
 
 
-class Sine(Strict):
+def _samples(t) -> np.ndarray:
+    """Sample times (s): a 1-D, finite, strictly increasing array, else a ModelError."""
+    t = _times(t)
+    if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise ModelError("t", "sample times must be a non-empty 1-D array of finite, strictly increasing numbers")
+    return t
+
+
+def _finite(*x: float) -> None:
+    if not all(math.isfinite(v) for v in x):
+        raise ModelError("t", f"times and bounds must be finite numbers, got {x}")
+
+
+MAX_EXTREMA = 10**7
+"""Most local extrema `critical_times` returns for one interval (a fast sine over
+a long time would otherwise fill memory)."""
+
+
+class _Extrema:
+    """Extrema, range per sample interval and first exit of a law's value.
+
+    A law gives `evaluate`, `scalar` and `critical_times`; the rest is shared.
+    Between consecutive critical times the value is monotone, which is all
+    `ranges` and `first_exit` rely on.
+    """
+
+    def critical_times(self, t0: float, t1: float) -> np.ndarray:
+        """Times of the law's local extrema (f' changes sign), strictly inside (t0, t1).
+
+        Parameters
+        ----------
+        t0, t1 : float
+            Interval ends, s.
+
+        Returns
+        -------
+        (K,) array
+            Sorted times, s; empty for a monotone law.
+        """
+        return np.empty(0)
+
+    def _period(self) -> float:
+        """Time after which the value repeats itself, s (inf: not periodic)."""
+        return math.inf
+
+    def ranges(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Exact least and greatest value over each sample interval.
+
+        Parameters
+        ----------
+        t : (N,) array
+            Sample times, s, strictly increasing.
+
+        Returns
+        -------
+        lo, hi : (N-1,) arrays
+            Minimum and maximum of f over ``[t[i], t[i+1]]``, model units of
+            the driven quantity: the ends' values, widened by the values at
+            the local extrema inside.
+        """
+        t = _samples(t)
+        f = self.evaluate(t)[0]
+        lo, hi = np.minimum(f[:-1], f[1:]), np.maximum(f[:-1], f[1:])
+        tc = self.critical_times(t[0], t[-1])
+        i, fc = np.searchsorted(t, tc) - 1, self.evaluate(tc)[0]
+        np.minimum.at(lo, i, fc)
+        np.maximum.at(hi, i, fc)
+        return lo, hi
+
+    def first_exit(self, a: float, b: float, lo: float, hi: float) -> float | None:
+        """First time in ``[a, b]`` at which the value leaves ``[lo, hi]``.
+
+        Parameters
+        ----------
+        a, b : float
+            Interval, s, ``a <= b``.
+        lo, hi : float
+            Allowed range, model units of the driven quantity, ``lo <= hi``.
+
+        Returns
+        -------
+        float or None
+            ``a`` if ``f(a)`` is already outside; else the time t* (s, to
+            1e-12 s) with ``f(t*)`` on a bound and f beyond it just after;
+            None if f stays inside over the whole interval.
+        """
+        from scipy.optimize import brentq
+
+        _finite(a, b, lo, hi)
+        if a > b or lo > hi:
+            raise ModelError("t", f"need a <= b and lo <= hi, got [{a}, {b}] and [{lo}, {hi}]")
+        f = self.scalar()
+        if not lo <= f(a)[0] <= hi:
+            return a
+        # a periodic law that stays inside for one period stays inside for ever
+        b = min(b, a + self._period())
+        knots = [a, *self.critical_times(a, b), b]
+        for p, q in zip(knots, knots[1:]):
+            fq = f(q)[0]
+            if fq > hi or fq < lo:
+                bound = hi if fq > hi else lo
+                return brentq(lambda t: f(t)[0] - bound, p, q, xtol=1e-12)
+        return None
+
+
+class Sine(_Extrema, Strict):
     """``offset + amplitude * sin(2 pi frequency t)``; frequency in Hz."""
 
     type: Literal["sine"]
@@ -52,12 +163,60 @@ class Sine(Strict):
 
         return f
 
+    def _period(self) -> float:
+        return 1.0 / self.frequency
 
-class SmoothRamp(Strict):
+    def critical_times(self, t0: float, t1: float) -> np.ndarray:
+        """Crests and troughs ``(pi/2 + k pi) / w`` strictly inside (t0, t1), s.
+
+        More than `MAX_EXTREMA` of them is a ModelError.
+        """
+        _finite(t0, t1)
+        if self.amplitude == 0 or t1 <= t0:
+            return np.empty(0)
+        w = 2.0 * math.pi * self.frequency
+        k0, k1 = math.ceil((w * t0 - math.pi / 2) / math.pi), math.floor((w * t1 - math.pi / 2) / math.pi)
+        if k1 - k0 + 1 > MAX_EXTREMA:
+            raise ModelError("t", f"[{t0}, {t1}] s holds {k1 - k0 + 1} extrema of the sine, more than {MAX_EXTREMA}")
+        tc = (math.pi / 2 + np.arange(k0, k1 + 1) * math.pi) / w
+        return tc[(tc > t0) & (tc < t1)]
+
+    def ranges(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Exact least and greatest value over each sample interval, in closed form.
+
+        Parameters
+        ----------
+        t : (N,) array
+            Sample times, s, strictly increasing.
+
+        Returns
+        -------
+        lo, hi : (N-1,) arrays
+            Minimum and maximum over ``[t[i], t[i+1]]``, model units:
+            ``offset +- |amplitude|`` where a crest or trough of the sine lies
+            inside, else the ends' values.  O(N) whatever the frequency.
+        """
+        t = _samples(t)
+        w = 2.0 * math.pi * self.frequency
+        s = np.sin(w * t)
+        # the first extremum of sin at or after an interval's start is pi/2 + k pi:
+        # a crest (sin = 1) for even k, a trough for odd k; the next one is pi later
+        k = np.ceil((w * t[:-1] - math.pi / 2) / math.pi)
+        first = math.pi / 2 + k * math.pi
+        in1, in2, odd = first <= w * t[1:], first + math.pi <= w * t[1:], np.mod(k, 2) == 1
+        smax = np.where((in1 & ~odd) | (in2 & odd), 1.0, np.maximum(s[:-1], s[1:]))
+        smin = np.where((in1 & odd) | (in2 & ~odd), -1.0, np.minimum(s[:-1], s[1:]))
+        if self.amplitude < 0:
+            smin, smax = smax, smin
+        return self.offset + self.amplitude * smin, self.offset + self.amplitude * smax
+
+
+class SmoothRamp(_Extrema, Strict):
     """From ``from`` to ``to`` between ``start`` and ``start + duration`` (s).
 
     The quintic smooth step 10 s^3 - 15 s^4 + 6 s^5 has zero first and second
     derivatives at both ends, so the motion is twice continuously differentiable.
+    It is monotone: no critical times, its range over an interval is its ends'.
     """
 
     type: Literal["smooth_ramp"]
@@ -79,7 +238,7 @@ class SmoothRamp(Strict):
         return lambda t: tuple(float(x) for x in self.evaluate(t))
 
 
-class Table(Strict):
+class Table(_Extrema, Strict):
     """Cubic spline through ``(times, values)`` with zero end slopes.
 
     Twice continuously differentiable inside the table; before the first and
@@ -128,8 +287,35 @@ class Table(Strict):
         inside = (t >= self.times[0]) & (t <= self.times[-1])
         return spline(tc), np.where(inside, spline(tc, 1), 0.0), np.where(inside, spline(tc, 2), 0.0)
 
+    def critical_times(self, t0: float, t1: float) -> np.ndarray:
+        """Roots of the spline's slope inside the table's span at which the slope
+        changes sign, strictly inside (t0, t1), s.
 
-class Constant(Strict):
+        A constant stretch of the table (zero slope over a whole segment)
+        between a rise and a fall gives its two ends, both at its value.
+        """
+        _finite(t0, t1)
+        d = self.spline().derivative()
+        x0, x1 = self.times[0], self.times[-1]
+        # a root at a knot may come twice, from both segments, a rounding apart; the
+        # clamped ends have zero slope but, the value being held outside, no extremum
+        tol = 1e-12 * (x1 - x0)
+        r = np.sort(d.roots(extrapolate=False))
+        r = r[np.isfinite(r) & (np.diff(r, prepend=-np.inf) > tol) & (r > x0 + tol) & (r < x1 - tol)]
+        edges = np.concatenate([[x0], r, [x1]])
+        sign = np.sign(d(0.5 * (edges[:-1] + edges[1:])))
+        keep = _last_nonzero(sign)[:-1] * _last_nonzero(sign[::-1])[::-1][1:] < 0
+        r = r[keep]
+        return r[(r > t0) & (r < t1)]
+
+
+def _last_nonzero(sign: np.ndarray) -> np.ndarray:
+    """For each entry, the last non-zero entry at or before it (0 if none): the
+    slope's sign over a constant stretch is the one it had before."""
+    return sign[np.maximum.accumulate(np.where(sign != 0, np.arange(sign.size), 0))]
+
+
+class Constant(_Extrema, Strict):
     """A constant value."""
 
     type: Literal["constant"]
