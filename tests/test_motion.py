@@ -232,3 +232,299 @@ def test_times_must_be_real(law, t):
     with pytest.raises(ModelError, match="real numbers"):
         law.evaluate(t)
     assert law.evaluate(np.float32(0.5))[0] == pytest.approx(law.scalar()(0.5)[0], rel=1e-6)
+
+
+# ---- extrema, ranges over sample intervals, first exit ------------------------------------
+#
+# The expected values come from closed forms (the sine's crests, asin for a crossing, the
+# quintic's roots by numpy.roots), from a clamped cubic spline solved here by hand (its
+# slopes from the C2 conditions, numpy.linalg.solve) and from dense evaluation refined
+# near its best point by scipy's bounded minimiser or by bisection written here.
+
+def hand_spline(times, values):
+    """Clamped cubic spline in Hermite form, held outside: (f(t), max |f''|).
+
+    Slopes m from the C2 conditions at the interior knots x_i,
+    hR m_{i-1} + 2 (hL + hR) m_i + hL m_{i+1} = 3 (hR dL + hL dR), m_0 = m_n = 0.
+    """
+    x, y = np.asarray(times, float), np.asarray(values, float)
+    h, d = np.diff(x), np.diff(y) / np.diff(x)
+    n = x.size
+    A, rhs = np.eye(n), np.zeros(n)
+    for i in range(1, n - 1):
+        A[i, i - 1:i + 2] = h[i], 2 * (h[i - 1] + h[i]), h[i - 1]
+        rhs[i] = 3 * (h[i] * d[i - 1] + h[i - 1] * d[i])
+    m = np.linalg.solve(A, rhs)
+
+    def f(t):
+        t = np.clip(np.asarray(t, float), x[0], x[-1])
+        i = np.clip(np.searchsorted(x, t) - 1, 0, n - 2)
+        s = (t - x[i]) / h[i]
+        return ((2 * s**3 - 3 * s**2 + 1) * y[i] + (s**3 - 2 * s**2 + s) * h[i] * m[i]
+                + (-2 * s**3 + 3 * s**2) * y[i + 1] + (s**3 - s**2) * h[i] * m[i + 1])
+
+    f2_start, f2_end = (6 * d - 4 * m[:-1] - 2 * m[1:]) / h, (-6 * d + 2 * m[:-1] + 4 * m[1:]) / h
+    return f, max(np.abs(f2_start).max(), np.abs(f2_end).max())
+
+
+def refined_range(fun, a, b, n=100_001):
+    """(min, max) of fun over [a, b]: dense grid, the best points refined by a bounded search."""
+    from scipy.optimize import minimize_scalar
+
+    t = np.linspace(a, b, n)
+    v = fun(t)
+    out = []
+    for sign in (-1.0, 1.0):
+        j = int(np.argmax(sign * v))
+        res = minimize_scalar(lambda x: -sign * float(fun(x)), bounds=(t[max(j - 1, 0)], t[min(j + 1, n - 1)]),
+                              method="bounded", options={"xatol": 1e-14})
+        out.append(sign * max(sign * v[j], -res.fun))
+    return tuple(out)
+
+
+def bisect_exit(fun, a, b, bound, n=100_001):
+    """First crossing of `bound` from below: a dense-grid bracket, then bisection to 1e-13 s."""
+    t = np.linspace(a, b, n)
+    j = int(np.argmax(fun(t) > bound))
+    lo, hi = t[j - 1], t[j]
+    while hi - lo > 1e-13:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if fun(mid) > bound else (mid, hi)
+    return hi
+
+
+def constant(v):
+    return Constant.model_validate({"type": "constant", "value": v})
+
+
+def test_sine_ranges_reach_the_amplitude_in_every_interval():
+    """45 at 40 Hz sampled every 0.1 s: four periods an interval, crest and trough in each."""
+    lo, hi = sine(amplitude=45, frequency=40).ranges(np.linspace(0, 1, 11))
+    assert lo.shape == hi.shape == (10,)
+    assert np.all(hi == 45.0) and np.all(lo == -45.0)
+
+
+def test_sine_first_exit_is_the_arcsine_crossing():
+    law = sine(amplitude=45, frequency=40)
+    expected = math.asin(39.188256 / 45) / (2 * math.pi * 40)          # 0.00420539 s
+    assert law.first_exit(0, 0.1, -39.188256, 39.188256) == pytest.approx(expected, abs=1e-12)
+    # negative amplitude: the trough comes first, at the same time
+    flipped = sine(amplitude=-45, frequency=40)
+    assert flipped.first_exit(0, 0.1, -39.188256, 39.188256) == pytest.approx(expected, abs=1e-12)
+    assert law.first_exit(0, 0.1, -45, 45) is None
+    assert law.first_exit(0.004, 0.1, -1, 1) == 0.004                   # outside at the start
+
+
+@settings(max_examples=40, deadline=None)
+@given(amp=st.floats(-100, 100), freq=st.floats(0.1, 50), off=st.floats(-50, 50), start=st.floats(-3, 3),
+       periods=st.lists(st.floats(0.01, 4.0), min_size=1, max_size=3))
+def test_sine_ranges_match_a_refined_dense_evaluation(amp, freq, off, start, periods):
+    """Intervals from a hundredth of a period to four periods."""
+    law = sine(amplitude=amp, frequency=freq, offset=off)
+    t = start + np.concatenate([[0.0], np.cumsum(periods)]) / freq
+    lo, hi = law.ranges(t)
+    tol = 1e-9 * (abs(amp) + abs(off))
+    for i in range(len(periods)):
+        want_lo, want_hi = refined_range(lambda x: off + amp * np.sin(2 * math.pi * freq * x), t[i], t[i + 1])
+        assert lo[i] == pytest.approx(want_lo, abs=tol)
+        assert hi[i] == pytest.approx(want_hi, abs=tol)
+
+
+@pytest.mark.parametrize("amp", [3.0, -3.0])
+def test_sine_ranges_with_samples_on_crests_and_troughs(amp):
+    """Frequency 1 Hz: crests of sin at 0.25 + m, troughs at 0.75 + m (s)."""
+    law = sine(amplitude=amp, frequency=1.0, offset=1.0)
+    t = np.array([0.25, 0.3, 0.75, 1.25, 2.2, 2.25])
+    lo, hi = law.ranges(t)
+    f = 1.0 + amp * np.sin(2 * math.pi * t)
+    top, bottom = 1.0 + abs(amp), 1.0 - abs(amp)
+    # [0.25, 0.3] starts on a crest, [0.3, 0.75] ends on a trough, [0.75, 1.25] trough to
+    # crest, [1.25, 2.2] holds a trough inside, [2.2, 2.25] ends on a crest
+    ext_hi = [f[0], f[1], f[3], f[3], f[5]] if amp > 0 else [f[1], max(f[1], f[2]), f[2], top, f[4]]
+    ext_lo = [f[1], f[2], f[2], bottom, f[4]] if amp > 0 else [f[0], f[1], f[3], f[3], f[5]]
+    np.testing.assert_allclose(hi, ext_hi, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(lo, ext_lo, rtol=0, atol=1e-12)
+    assert max(hi) == pytest.approx(top, abs=1e-12) and min(lo) == pytest.approx(bottom, abs=1e-12)
+
+
+def test_sine_critical_times_are_its_crests_and_troughs():
+    law = sine(amplitude=2, frequency=1)
+    np.testing.assert_allclose(law.critical_times(0, 2), [0.25, 0.75, 1.25, 1.75], atol=1e-15)
+    np.testing.assert_allclose(law.critical_times(0.25, 1.25), [0.75], atol=1e-15)   # ends excluded
+    assert law.critical_times(0.3, 0.7).size == 0
+    assert sine(amplitude=0, frequency=1).critical_times(0, 2).size == 0
+
+
+def test_sine_over_many_periods():
+    """Ranges need no list of crests; critical_times refuses more than its cap."""
+    from aerolink.errors import ModelError
+
+    law = sine(amplitude=2, frequency=1000)
+    lo, hi = law.ranges(np.array([0.0, 1e5]))
+    assert (lo[0], hi[0]) == (-2.0, 2.0)
+    with pytest.raises(ModelError, match="extrema"):
+        law.critical_times(0.0, 1e5)
+    assert law.first_exit(0.0, 1e5, -3, 3) is None
+    assert law.first_exit(1.0, 1e5, -1, 1) == pytest.approx(1.0 + math.asin(0.5) / (2 * math.pi * 1000), abs=1e-12)
+
+
+SPIKE = ([0, 0.05, 0.1, 0.2], [0, 45, 0, 0])
+
+
+def test_table_ranges_see_the_spline_between_samples():
+    """Samples every 0.1 s miss the 45 knot at 0.05 s and the undershoot after 0.1 s."""
+    law = table(*SPIKE)
+    f, _ = hand_spline(*SPIKE)
+    np.testing.assert_allclose(law.evaluate(np.linspace(0, 0.2, 41))[0], f(np.linspace(0, 0.2, 41)), atol=1e-11)
+    lo, hi = law.ranges(np.array([0.0, 0.1, 0.2]))
+    for i, (a, b) in enumerate([(0.0, 0.1), (0.1, 0.2)]):
+        want_lo, want_hi = refined_range(f, a, b)
+        assert lo[i] == pytest.approx(want_lo, abs=1e-9)
+        assert hi[i] == pytest.approx(want_hi, abs=1e-9)
+    assert hi[0] > 45.3 and lo[1] < -14                 # the overshoot and the undershoot
+
+
+def test_table_first_exit_matches_bisection():
+    f, _ = hand_spline(*SPIKE)
+    got = table(*SPIKE).first_exit(0, 0.1, -39.188256, 39.188256)
+    assert got == pytest.approx(bisect_exit(f, 0, 0.1, 39.188256), abs=1e-9)
+    assert table(*SPIKE).first_exit(0, 0.2, -50, 50) is None
+
+
+def test_table_critical_times_are_the_sign_changes_of_its_slope():
+    times, values = [0, 1, 2, 3, 4], [0, 5, -2, -2, 1]
+    f, _ = hand_spline(times, values)
+    t = np.linspace(-1, 5, 600_001)
+    slope = np.diff(f(t))
+    flips = t[1:-1][np.sign(slope[:-1]) * np.sign(slope[1:]) < 0]
+    got = table(times, values).critical_times(-1, 5)
+    np.testing.assert_allclose(got, flips, atol=2e-5)   # the grid step
+    assert table(times, values).critical_times(got[0], got[-1]).size == got.size - 2
+
+
+def test_table_plateau_between_a_rise_and_a_fall():
+    """Unit steps through 0, 3, 4, 4, 3, 0: the C2 conditions (see hand_spline) with zero
+    slopes at t = 2 and 3 give slopes 0, 3, 0, 0, -3, 0, so the spline is 4 over [2, 3]."""
+    times, values = [0, 1, 2, 3, 4, 5], [0, 3, 4, 4, 3, 0]
+    law = table(times, values)
+    np.testing.assert_allclose(law.critical_times(-1, 6), [2, 3], atol=1e-12)
+    lo, hi = law.ranges(np.array([0.0, 2.5, 5.0]))
+    np.testing.assert_allclose(hi, [4, 4], atol=1e-12)
+    np.testing.assert_allclose(lo, [0, 0], atol=1e-12)
+    f, _ = hand_spline(times, values)
+    assert law.first_exit(0, 5, -1, 3.9) == pytest.approx(bisect_exit(f, 0, 5, 3.9), abs=1e-9)
+
+
+def test_table_is_held_outside_its_times():
+    lo, hi = table(*SPIKE).ranges(np.array([-1.0, 0.0, 0.2, 1.0]))
+    assert (lo[0], hi[0], lo[2], hi[2]) == (0, 0, 0, 0)
+    assert table([0, 1], [2, 2]).critical_times(-1, 2).size == 0
+
+
+@pytest.mark.parametrize("a, b", [(-5.0, 20.0), (20.0, -5.0)])
+def test_smooth_ramp_ranges_and_first_exit(a, b):
+    law = ramp(**{"from": a, "to": b, "start": 0.5, "duration": 2})
+    t = np.array([0.0, 0.7, 1.5, 2.9, 4.0])
+    f = quintic(t, a, b, 0.5, 2)[0]
+    lo, hi = law.ranges(t)
+    np.testing.assert_allclose(lo, np.minimum(f[:-1], f[1:]), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(hi, np.maximum(f[:-1], f[1:]), rtol=0, atol=1e-12)
+    assert law.critical_times(-10, 10).size == 0
+    bound = 12.0 if b > a else 3.0
+    # 10 s^3 - 15 s^4 + 6 s^5 = (bound - a) / (b - a), the one real root in [0, 1]
+    roots = np.roots([6, -15, 10, 0, 0, -(bound - a) / (b - a)])
+    s = roots[(abs(roots.imag) < 1e-9) & (roots.real >= 0) & (roots.real <= 1)].real
+    assert s.size == 1
+    got = law.first_exit(0.0, 4.0, -10.0 if b > a else bound, bound if b > a else 30.0)
+    assert got == pytest.approx(0.5 + 2 * s[0], abs=1e-9)
+
+
+def test_constant_ranges_and_first_exit():
+    law = constant(-7.5)
+    lo, hi = law.ranges(np.array([0.0, 1.0, 3.0]))
+    np.testing.assert_array_equal(lo, -7.5)
+    np.testing.assert_array_equal(hi, -7.5)
+    assert law.critical_times(0, 10).size == 0
+    assert law.first_exit(0, 10, -8, 0) is None
+    assert law.first_exit(2, 10, 0, 1) == 2
+
+
+def test_ranges_and_first_exit_refuse_bad_input():
+    from aerolink.errors import ModelError
+
+    law = sine(amplitude=1, frequency=1)
+    for t in ([0.0, 1.0, 1.0], [[0.0, 1.0]], [], [0.0, math.inf], [0.0, math.nan]):
+        with pytest.raises(ModelError, match="strictly increasing"):
+            law.ranges(np.array(t))
+    with pytest.raises(ModelError, match="a <= b"):
+        law.first_exit(1, 0, -1, 1)
+    with pytest.raises(ModelError, match="lo <= hi"):
+        law.first_exit(0, 1, 1, -1)
+    with pytest.raises(ModelError, match="finite"):
+        law.first_exit(0, math.nan, -1, 1)
+    assert law.ranges(np.array([0.3]))[0].shape == (0,)
+
+
+@st.composite
+def laws(draw):
+    """A random law, its closed form (a vectorised function) and a bound on |f''|."""
+    kind = draw(st.sampled_from(["sine", "ramp", "table"]))
+    if kind == "sine":
+        amp, freq, off = draw(st.floats(-50, 50)), draw(st.floats(0.1, 5)), draw(st.floats(-10, 10))
+        w = 2 * math.pi * freq
+        return sine(amplitude=amp, frequency=freq, offset=off), lambda t: off + amp * np.sin(w * t), abs(amp) * w * w
+    if kind == "ramp":
+        a, b, t0, T = draw(st.floats(-50, 50)), draw(st.floats(-50, 50)), draw(st.floats(-1, 2)), draw(st.floats(0.2, 3))
+        # 60 |s (1 - s)(1 - 2 s)| is at most 60 sqrt(3) / 18 < 5.78
+        return (ramp(**{"from": a, "to": b, "start": t0, "duration": T}),
+                lambda t: quintic(t, a, b, t0, T)[0], 5.78 * abs(b - a) / T**2)
+    n = draw(st.integers(2, 6))
+    times = np.concatenate([[draw(st.floats(-1, 1))], draw(st.lists(st.floats(0.1, 1), min_size=n - 1,
+                                                                      max_size=n - 1))]).cumsum().tolist()
+    values = draw(st.lists(st.floats(-50, 50), min_size=n, max_size=n))
+    f, m2 = hand_spline(times, values)
+    return table(times, values), f, m2
+
+
+@settings(max_examples=60, deadline=None)
+@given(law=laws(), gaps=st.lists(st.floats(0.05, 1.5), min_size=1, max_size=5), start=st.floats(-2, 2))
+def test_ranges_hold_and_reach_every_value_between_samples(law, gaps, start):
+    law, fun, m2 = law
+    t = start + np.concatenate([[0.0], np.cumsum(gaps)])
+    lo, hi = law.ranges(t)
+    n = 20_001
+    for i in range(len(gaps)):
+        v = fun(np.linspace(t[i], t[i + 1], n))
+        roundoff = 1e-12 * (1 + np.abs(v).max())
+        # every value lies inside, and the range is no wider than the grid can miss:
+        # within h/2 of an extremum the value differs by at most max|f''| (h/2)^2 / 2
+        miss = m2 * ((t[i + 1] - t[i]) / (n - 1)) ** 2 / 8 + roundoff
+        assert lo[i] <= v.min() + roundoff and v.max() - roundoff <= hi[i]
+        assert v.min() - lo[i] <= miss and hi[i] - v.max() <= miss
+
+
+@settings(max_examples=60, deadline=None)
+@given(law=laws(), a=st.floats(-2, 2), span=st.floats(0.05, 3), u=st.floats(0.05, 0.95), which=st.booleans())
+def test_first_exit_is_the_first_crossing(law, a, span, u, which):
+    """A bound placed inside the law's range over [a, b], the other one out of reach."""
+    law, fun, _ = law
+    b = a + span
+    vmin, vmax = refined_range(fun, a, b, n=20_001)
+    width = vmax - vmin
+    if width < 1e-6:
+        assert law.first_exit(a, b, vmin - 1, vmax + 1) is None
+        return
+    fa = float(fun(a))
+    bound = vmin + u * width
+    lo, hi = (vmin - 1, bound) if which else (bound, vmax + 1)
+    got = law.first_exit(a, b, lo, hi)
+    assert law.first_exit(a, b, vmin - 1e-6 * width, vmax + 1e-6 * width) is None
+    if not lo <= fa <= hi:
+        assert got == a
+        return
+    assert got is not None and a <= got <= b
+    tol = 1e-9 * (1 + abs(bound))
+    assert float(fun(got)) == pytest.approx(bound, abs=tol)
+    before, after = fun(np.linspace(a, got, 20_001)), fun(np.linspace(got, b, 20_001))
+    assert np.all((before >= lo - tol) & (before <= hi + tol))
+    assert np.any((after < lo) | (after > hi))         # it does leave, not only touch

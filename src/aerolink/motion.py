@@ -124,8 +124,10 @@ class _Extrema:
         from scipy.optimize import brentq
 
         _finite(a, b, lo, hi)
-        if a > b or lo > hi:
-            raise ModelError("t", f"need a <= b and lo <= hi, got [{a}, {b}] and [{lo}, {hi}]")
+        if a > b:
+            raise ModelError("t", f"need a <= b, got [{a}, {b}]")
+        if lo > hi:
+            raise ModelError("range", f"need lo <= hi, got [{lo}, {hi}]")
         f = self.scalar()
         if not lo <= f(a)[0] <= hi:
             return a
