@@ -109,11 +109,11 @@ def test_smooth_ramp_is_c2_at_its_ends():
     for edge in (1.0, 3.0):
         for eps in (1e-3, 1e-5, 1e-7):
             for t in (edge - eps, edge + eps):
-                f, f1, f2 = law.evaluate(t)
+                _, f1, f2 = law.evaluate(t)
                 # first derivative ~ s^2, second ~ s: both vanish as the end is approached
                 assert abs(float(f1)) <= 30 * 10 / 2 * (eps / 2) ** 2 * 1.01
                 assert abs(float(f2)) <= 60 * 10 / 4 * (eps / 2) * 1.01
-        f, f1, f2 = law.evaluate(edge)
+        _, f1, f2 = law.evaluate(edge)
         assert float(f1) == 0.0 and float(f2) == 0.0
 
 
@@ -276,8 +276,8 @@ def refined_range(fun, a, b, n=100_001):
     out = []
     for sign in (-1.0, 1.0):
         j = int(np.argmax(sign * v))
-        res = minimize_scalar(lambda x: -sign * float(fun(x)), bounds=(t[max(j - 1, 0)], t[min(j + 1, n - 1)]),
-                              method="bounded", options={"xatol": 1e-14})
+        res = minimize_scalar(lambda x, sign=sign: -sign * float(fun(x)), method="bounded",
+                              bounds=(t[max(j - 1, 0)], t[min(j + 1, n - 1)]), options={"xatol": 1e-14})
         out.append(sign * max(sign * v[j], -res.fun))
     return tuple(out)
 
@@ -468,19 +468,23 @@ def test_ranges_and_first_exit_refuse_bad_input():
 @st.composite
 def laws(draw):
     """A random law, its closed form (a vectorised function) and a bound on |f''|."""
-    kind = draw(st.sampled_from(["sine", "ramp", "table"]))
+    kind = draw(st.sampled_from(["sine", "ramp", "table", "constant"]))
+    if kind == "constant":
+        v = draw(st.floats(-50, 50))
+        return constant(v), lambda t: np.full(np.shape(t), v), 0.0
     if kind == "sine":
         amp, freq, off = draw(st.floats(-50, 50)), draw(st.floats(0.1, 5)), draw(st.floats(-10, 10))
         w = 2 * math.pi * freq
         return sine(amplitude=amp, frequency=freq, offset=off), lambda t: off + amp * np.sin(w * t), abs(amp) * w * w
     if kind == "ramp":
-        a, b, t0, T = draw(st.floats(-50, 50)), draw(st.floats(-50, 50)), draw(st.floats(-1, 2)), draw(st.floats(0.2, 3))
+        a, b = draw(st.floats(-50, 50)), draw(st.floats(-50, 50))
+        t0, T = draw(st.floats(-1, 2)), draw(st.floats(0.2, 3))
         # 60 |s (1 - s)(1 - 2 s)| is at most 60 sqrt(3) / 18 < 5.78
         return (ramp(**{"from": a, "to": b, "start": t0, "duration": T}),
                 lambda t: quintic(t, a, b, t0, T)[0], 5.78 * abs(b - a) / T**2)
     n = draw(st.integers(2, 6))
-    times = np.concatenate([[draw(st.floats(-1, 1))], draw(st.lists(st.floats(0.1, 1), min_size=n - 1,
-                                                                      max_size=n - 1))]).cumsum().tolist()
+    steps = draw(st.lists(st.floats(0.1, 1), min_size=n - 1, max_size=n - 1))
+    times = np.cumsum([draw(st.floats(-1, 1)), *steps]).tolist()
     values = draw(st.lists(st.floats(-50, 50), min_size=n, max_size=n))
     f, m2 = hand_spline(times, values)
     return table(times, values), f, m2

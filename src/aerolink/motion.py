@@ -16,6 +16,7 @@ sample interval (``ranges``) and the first time it leaves a given range
 """
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Annotated, Literal, Union
 
@@ -134,11 +135,10 @@ class _Extrema:
         # a periodic law that stays inside for one period stays inside for ever
         b = min(b, a + self._period())
         knots = [a, *self.critical_times(a, b), b]
-        for p, q in zip(knots, knots[1:]):
+        for p, q in itertools.pairwise(knots):
             fq = f(q)[0]
             if fq > hi or fq < lo:
-                bound = hi if fq > hi else lo
-                return brentq(lambda t: f(t)[0] - bound, p, q, xtol=1e-12)
+                return brentq(lambda t, bound: f(t)[0] - bound, p, q, args=(hi if fq > hi else lo,), xtol=1e-12)
         return None
 
 
