@@ -250,6 +250,12 @@ def run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, 
                 vy = v0[pa, 1] + w[pa, 2] * P0x - w[pa, 0] * P0z
                 vz = v0[pa, 2] + w[pa, 0] * P0y - w[pa, 1] * P0x
                 den = ex * dPx + ey * dPy + ez * dPz
+                if den == 0.0:                               # exactly at a dead centre: no rate
+                    ratio[n, i] = 1.0
+                    if G == 1:
+                        return n, i
+                    bad = True
+                    break
                 if kind == 1 and G == 1 and abs(den) <= 1e-4 * np.sqrt(
                         (ex * ex + ey * ey + ez * ez) * (dPx * dPx + dPy * dPy + dPz * dPz)):
                     ratio[n, i] = 1.0                        # the rod is normal to the point's path

@@ -24,6 +24,7 @@ from typing import Callable
 
 import numpy as np
 
+from . import reach
 from .compiled import CompiledModel, compile_model
 from .errors import AssemblyError, ModelError, SolveError, ToggleError
 from .model import Model
@@ -214,6 +215,15 @@ class _Path:
         self.variable = "time" if driver is None else "input"
         cm, model = kin.cm, kin.model
         self.sched = _time_schedule(model, cm) if driver is None else _sweep_schedule(model, cm, driver)
+        if driver is None:
+            moving = [k for k, d in enumerate(cm.driver_names) if model.drivers[d].motion.type != "constant"]
+        else:
+            moving = [cm.driver_names.index(driver)]
+        # the exact range check (module reach) takes one moving driver on a closed-form plan
+        self.moving = moving[0] if len(moving) == 1 and kin.plan is not None else None
+        self.motion = (None if self.moving is None else
+                       model.drivers[cm.driver_names[self.moving]].motion if driver is None else reach.LINEAR)
+        self._reach = None
 
     def target(self, u: float) -> Target:
         c, cd, _ = self.sched(np.array([u]))
@@ -245,6 +255,7 @@ class _Path:
         c, cd, cdd = self.sched(s)
         if start is None:
             start = (None, self._from_design(c[0]))
+        ranged = self.check_range(s, c[0], start)
         q, qd, qdd, X, V, A, ratio, failed = closedform.solve(kin.program, cm, c, cd, cdd, start[1])
         if failed is not None:
             n, rod = failed
@@ -254,7 +265,8 @@ class _Path:
                 return self._newton(s, None)
             lo, q_lo = (s[n - 1], q[n - 1]) if n > 0 else start
             raise self._toggle(rod, lo, s[n], q_lo)
-        self._turnbacks(s, cd, q, start)
+        if not ranged:
+            self._turnbacks(s, cd, q, start)
         L = _rod_terms(cm, c, cd, cdd)[0]
         res = np.zeros(len(s))
         if len(cm.rod_names):
@@ -279,8 +291,44 @@ class _Path:
         out = closedform.solve(self.kin.program, cm, lam * c0, z, z)
         return np.zeros(cm.n) if out[-1] is not None else out[0][-1]
 
+    def check_range(self, s, c0, start) -> bool:
+        """Raise ToggleError at the first time (or value) between samples `s` (and the
+        `start` sample before them) at which the moving driver leaves the range its
+        branch reaches; False where this check does not apply (several moving
+        drivers, no closed-form plan), so that the caller probes instead.
+
+        `c0` (nd,) are the driver values at s[0] and, with no start sample, start[1]
+        their solved configuration (kernel units)."""
+        if self.moving is None:
+            return False
+        u = s if start[0] is None else np.r_[start[0], s]
+        anchor = (c0, start[1]) if start[0] is None else (self.sched(np.array([start[0]]))[0][0], start[1])
+        r = self.reach(anchor, u)
+        if self.driver is None and u[-1] < u[0]:         # a step back in time: the same interval
+            u = u[::-1]
+        t = reach.first_exit(self.motion, float(self.kin.cm.driver_scale[self.moving]), u, r)
+        if t is not None:
+            value = self.sched(np.array([t]))[0][0, self.moving]
+            raise toggle_error([r.rod(value)], self.where(t), t)
+        return True
+
+    def reach(self, anchor, u) -> "reach.Reach":
+        """The moving driver's reachable interval on the branch of `anchor` = (c, q):
+        once over the whole motion for a time path, over the values of `u` for a sweep."""
+        cm, k = self.kin.cm, self.moving
+        if self.driver is None and self._reach is not None:
+            return self._reach
+        span = reach.span(self.motion) if self.driver is None else (float(np.min(u)), float(np.max(u)))
+        lo, hi = np.asarray(self.motion.ranges(np.asarray(span, dtype=float)), dtype=float).ravel() \
+            * cm.driver_scale[k]
+        c, q = anchor
+        r = reach.reach(self.kin.plan, cm, c, q, k, min(lo, c[k]), max(hi, c[k]))
+        if self.driver is None:
+            self._reach = r
+        return r
+
     def _turnbacks(self, s, cd, q, start) -> None:
-        """Probe the intervals inside which a driver turns back.
+        """Probe the intervals inside which a driver turns back (several moving drivers).
 
         A motion could go out past a dead centre and come back between two
         samples that both solve; where a driver's rate changes sign between
@@ -331,32 +379,35 @@ class _Path:
             u = s[0]
         else:
             u, q = start
+        ranged = self.check_range(s, self.sched(s[:1])[0][0], (None, q) if start is None else start)
         Q = np.empty((s.size, kin.cm.n))
         for k in range(s.size):
             if s[k] != u:
                 try:
-                    for a, b in self.legs(u, s[k]):
+                    for a, b in self.legs(u, s[k], turns=not ranged):
                         q = solver.track(q, a, b, self.target, abs(s[k] - u))
                 except Stuck as st:
                     raise solver.diagnose(st, self.where(st.u)) from None
             Q[k], u = q, s[k]
         return self.derivatives(s, Q), (s[-1], Q[-1])
 
-    def legs(self, a: float, b: float, probes: int = 8):
-        """Split a sample interval into `probes` legs where a driver turns back
-        inside it or moves more than LEG_ANGLE (rad) or LEG_LENGTH (x model size).
+    def legs(self, a: float, b: float, probes: int = 8, turns: bool = True):
+        """Split a sample interval into `probes` legs where a driver moves more than
+        LEG_ANGLE (rad) or LEG_LENGTH (x model size) or, with `turns`, turns back
+        inside it.
 
         The samples alone could hide a motion that goes out past a toggle and
-        back between two samples; tracking through the probes follows the path
-        the drivers really take (to the probes' resolution).
+        back between two samples; where the exact range check does not apply
+        (several moving drivers, no closed-form plan), tracking through the probes
+        follows the path the drivers really take (to the probes' resolution).
         """
         cm = self.kin.cm
         u = np.linspace(a, b, probes + 1)
         c = self.sched(u)[0] / np.where(cm.driver_angle, LEG_ANGLE, LEG_LENGTH * cm.size)
         step = np.diff(c, axis=0)
-        turns = np.any(step[1:] * step[:-1] < 0, axis=1)
+        turned = turns and np.any(step[1:] * step[:-1] < 0)
         far = np.abs(c - c[0]).max(initial=0.0) > 1.0
-        if not (turns.any() or far):
+        if not (turned or far):
             return [(a, b)]
         return list(zip(u[:-1], u[1:]))
 
@@ -493,7 +544,10 @@ class Kinematics:
         self.cm = compile_model(model)
         self.structure = analyse(self.cm, model)
         self.newton = PositionSolver(self.cm, self.structure)
-        self.program = None if method == "newton" else closedform.plan(self.cm, self.structure)
+        self.plan = closedform.plan(self.cm, self.structure)
+        """The closed-form program where the blocks allow one, whatever the method
+        (the Newton path uses it for the exact range check between samples)."""
+        self.program = None if method == "newton" else self.plan
         if method == "closed-form" and self.program is None:
             raise ModelError("method", "this linkage has blocks that are not a driver or a coordinate closed by one "
                              "rod, so it has no closed-form solution; use 'auto' or 'newton'")
@@ -742,11 +796,14 @@ class _Stepper:
             c[k], cd[k], cdd[k] = f * sc, f1 * sc, f2 * sc
             turned = turned or f1 * rate[k] < 0.0
             rate[k] = f1
-        if self.state is None or turned:
-            # the first step (whole turns from the design) and a driver turning back
-            # between steps (a dead centre passed and left) take the probing path
-            res, self.state = kin._time.solve(np.array([t]), self.state)
+        path = kin._time
+        if self.state is None or (turned and path.moving is None):
+            # the first step (whole turns from the design) and, with several moving
+            # drivers, a driver turning back between steps take the probing path
+            res, self.state = path.solve(np.array([t]), self.state)
             return Sample(t, res.q[0], res.qd[0], res.qdd[0], res.X[0], res.V[0], res.A[0])
+        if path.moving is not None and t != self.state[0]:
+            path.check_range(np.array([t]), None, self.state)    # a dead centre between the steps
         q0 = self.state[1]
         p, g = kin.program, kin.program.geometry
         q, qd, qdd, X, V, A = self.out
