@@ -774,6 +774,7 @@ class _Stepper:
         self.rate = [0.0] * nd                 # driver rates at the previous step
         self.conv = np.where(cm.is_angle, 1.0 / kin.model.angle_scale(), 1.0)
         self.state = None                      # (t, q) of the previous step, kernel units
+        self.value = None                      # the moving driver's value there, kernel units
         if kin.program is not None:
             from . import closedform
 
@@ -802,8 +803,9 @@ class _Stepper:
             # drivers, a driver turning back between steps take the probing path
             res, self.state = path.solve(np.array([t]), self.state)
             return Sample(t, res.q[0], res.qd[0], res.qdd[0], res.X[0], res.V[0], res.A[0])
-        if path.moving is not None and t != self.state[0]:
+        if path.moving is not None and t != self.state[0] and not self._inside(path, t, c[path.moving]):
             path.check_range(np.array([t]), None, self.state)    # a dead centre between the steps
+        self.value = c[path.moving] if path.moving is not None else None
         q0 = self.state[1]
         p, g = kin.program, kin.program.geometry
         q, qd, qdd, X, V, A = self.out
@@ -816,6 +818,14 @@ class _Stepper:
             raise SolveError(f"no closed-form solution at t = {t:g} s")
         self.state = (t, q[0].copy())
         return Sample(t, q[0] * self.conv, qd[0] * self.conv, qdd[0] * self.conv, X[0].copy(), V[0].copy(), A[0].copy())
+
+
+    def _inside(self, path, t: float, value: float) -> bool:
+        """The quick test of the step from the previous one: both values inside the
+        branch's reachable interval and no turn of the motion between them."""
+        r = path._reach
+        return (r is not None and self.value is not None and r.lo <= value <= r.hi and r.lo <= self.value <= r.hi
+                and reach.monotone(path.motion, self.state[0], t))
 
 
 def design_check(model: Model) -> None:
