@@ -437,3 +437,17 @@ def test_an_alias_bomb_is_refused_by_the_command_line(tmp_path, capsys):
     assert bomb.stat().st_size < 4096
     assert main(["check", str(bomb)]) == 2
     assert "1,000,000" in one_line(capsys.readouterr().err)
+
+
+def test_an_analysis_error_about_a_model_entry_carries_file_and_line(tmp_path, capsys):
+    """`initial` on a dependent coordinate is found by forward dynamics, after the file
+    was read; the message still names the file and the entry's line."""
+    text = SEED.read_text()
+    assert "initial:" in text
+    lines = text.splitlines()
+    at = next(i for i, line in enumerate(lines) if line.startswith("initial:"))
+    lines[at] = "initial: {aileron_r: {q: 1.0}}"
+    p = tmp_path / "m.yaml"
+    p.write_text("\n".join(lines) + "\n")
+    assert main(["dynamics", str(p), "--t-end", "0.1", "--dt", "0.05"]) == 2
+    assert one_line(capsys.readouterr().err).startswith(f"aerolink: error: {p}:{at + 1}: initial.aileron_r: ")

@@ -676,6 +676,18 @@ def _quiet_stdout() -> None:
         pass
 
 
+def _in_model(e: ModelError, args) -> ModelError:
+    """An error about a model entry that an analysis found after the file was read
+    (an `initial` that is not an independent coordinate, a body without mass) gets
+    the file and line too, as the errors found while reading do."""
+    from .model import Model
+    from .yamlio import locate
+
+    if e.source is None and getattr(args, "model", None) and e.location.split(".")[0] in Model.model_fields:
+        return locate(e, args.model)
+    return e
+
+
 def _fail(message: str, code: int) -> int:
     sys.stderr.write(f"aerolink: {printable(message)}\n")
     return code
@@ -703,7 +715,7 @@ def main(argv=None) -> int:
                     session.files.commit()
                 return code
         except ModelError as e:
-            return _fail(f"error: {e}", 2)
+            return _fail(f"error: {_in_model(e, args)}", 2)
         except SolveError as e:
             return _fail(f"cannot solve: {e}", 3)
         except KeyboardInterrupt as e:
