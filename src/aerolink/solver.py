@@ -173,7 +173,7 @@ class PositionSolver:
             un = pending[-1]
             try:
                 guess = q + self.tangent(q, target(u), J) * (un - u)
-            except np.linalg.LinAlgError:
+            except SolveError:              # a singular Jacobian: Newton from q itself
                 guess = q
             qn, ok, _ = self.newton(guess, target(un))
             if ok:
