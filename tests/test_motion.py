@@ -532,3 +532,24 @@ def test_first_exit_is_the_first_crossing(law, a, span, u, which):
     before, after = fun(np.linspace(a, got, 20_001)), fun(np.linspace(got, b, 20_001))
     assert np.all((before >= lo - tol) & (before <= hi + tol))
     assert np.any((after < lo) | (after > hi))         # it does leave, not only touch
+
+
+@pytest.mark.parametrize("law", [
+    {"type": "sine", "amplitude": -12.0, "frequency": 3.0, "offset": 1.0},
+    {"type": "smooth_ramp", "from": 5.0, "to": -40.0, "start": 0.2, "duration": 0.7},
+    {"type": "table", "times": [0, 0.05, 0.1, 0.2, 0.5], "values": [0, 45, 0, 10, -3]},
+    {"type": "constant", "value": 3.0},
+])
+def test_rate_bound_is_the_largest_slope(law):
+    """Against a dense evaluation of the law's own slope (1e6 points over its span):
+    never below the dense maximum, and within the grid's resolution of it."""
+    from pydantic import TypeAdapter
+
+    from aerolink.motion import Motion
+
+    m = TypeAdapter(Motion).validate_python(law)
+    t = np.linspace(-0.1, 1.1, 1_000_001)
+    dense = np.max(np.abs(m.evaluate(t)[1]))
+    bound = m.rate_bound()
+    assert bound >= dense * (1 - 1e-12)
+    assert bound <= dense * (1 + 1e-6) + 1e-12

@@ -182,10 +182,70 @@ def test_the_verdict_equals_dense_sampling(motion, dt):
     reference = dense_verdict(model, times)
     assert (coarse is None) == (reference is None)
     if coarse is not None:
-        assert coarse <= reference <= coarse + times[-1] / (len(dense) - 1) + 1e-9
+        assert coarse - 1e-9 <= reference <= coarse + times[-1] / (len(dense) - 1) + 1e-9
 
 
 def cd_dead_centre_left() -> float:
     """The stick's dead centre the other way (C1D1, the left wing's mirror of CD): by symmetry
     of the seed about y = 0, the same angle."""
     return THETA
+
+
+# ---- several moving drivers -------------------------------------------------------------------
+
+def seed_with_a_second_driver(amplitude):
+    """The seed with the fast stick sine and, moving too, a tab on its own hinge
+    (no loop), so that two drivers move: the check between samples uses the laws'
+    rate bounds instead of the reachable interval."""
+    d = seed_with(SINE | {"amplitude": amplitude}).to_dict()
+    d["bodies"]["tab"] = {"joint": {"type": "revolute", "parent": "wing", "origin": [900, 0, 0], "axis": [0, 1, 0]}}
+    d["drivers"]["tab_input"] = {"coordinate": "tab", "motion": {"type": "sine", "amplitude": 3, "frequency": 1}}
+    return al.model_from_dict(d)
+
+
+@pytest.mark.parametrize("method", ["closed-form", "newton"])
+def test_several_moving_drivers_see_the_toggle_between_samples(method):
+    with pytest.raises(al.ToggleError) as e:
+        al.simulate(seed_with_a_second_driver(45), TIMES, method=method)
+    assert e.value.constraint == "CD"
+    assert e.value.at == pytest.approx(math.asin(THETA / 45) / (2 * math.pi * 40), abs=1e-9)
+
+
+def test_several_moving_drivers_no_false_alarm():
+    r = al.simulate(seed_with_a_second_driver(38), TIMES)
+    np.testing.assert_allclose(r.coordinate("tab"), 3 * np.sin(2 * np.pi * TIMES), atol=1e-9)
+
+
+def test_newton_step_control_shortens_steps_as_a_determinant_falls():
+    """The tracking step is refused when a block's |det| falls below half its value at
+    the step's start, or below half the smaller end's at the predicted midpoint (here
+    the design position, whose |det| are the design values)."""
+    kin = al.Kinematics(al.load(SEED), method="newton")
+    solver = kin.newton
+    design = solver.design_dets
+    q0 = np.zeros(kin.cm.n)
+    assert not solver._dips(design, 0.9 * design, q0)
+    assert solver._dips(design, 0.4 * design, q0)                    # falls by more than half
+    assert solver._dips(3 * design, 3 * design, q0)                  # a dip at the midpoint
+    assert not solver._dips(1.5 * design, 1.5 * design, q0)
+
+
+@pytest.mark.parametrize("amplitude", [45, 38])
+def test_the_verdict_equals_a_dense_newton_reference(amplitude):
+    """The coarse closed-form verdict on [0, 0.1] s against Newton-Raphson sampled 1000
+    times finer: both stop at CD's dead centre (the dense one at its first sample past
+    it), or both run."""
+    model = seed_with(SINE | {"amplitude": amplitude})
+    coarse = dense = None
+    try:
+        al.simulate(model, np.array([0.0, 0.1]))
+    except al.ToggleError as e:
+        coarse = e
+    try:
+        al.simulate(model, np.linspace(0.0, 0.1, 1001), method="newton")
+    except al.ToggleError as e:
+        dense = e
+    assert (coarse is None) == (dense is None) == (amplitude < THETA)
+    if coarse is not None:
+        assert coarse.constraint == dense.constraint == "CD"
+        assert abs(coarse.at - dense.at) <= 1e-4

@@ -187,6 +187,8 @@ def _rod_terms(cm: CompiledModel, c, cd, cdd):
 LEG_ANGLE = np.radians(10.0)
 LEG_LENGTH = 0.05
 TOGGLE_BISECTIONS = 48
+BETWEEN_CHUNK = 4096
+"""Configurations per closed-form call when checking between samples."""
 """Halvings of the sample interval that holds a dead centre found by the closed form."""
 
 
@@ -224,6 +226,13 @@ class _Path:
         self.motion = (None if self.moving is None else
                        model.drivers[cm.driver_names[self.moving]].motion if driver is None else reach.LINEAR)
         self._reach = None
+        # several moving drivers: configurations checked between samples, per second, so that no
+        # driver moves more than reach.STEP_ANGLE (or STEP_LENGTH x size) from one to the next
+        self.rate = None
+        if len(moving) > 1:
+            step = np.where(cm.driver_angle, reach.STEP_ANGLE, reach.STEP_LENGTH * cm.size)
+            self.rate = max(model.drivers[cm.driver_names[k]].motion.rate_bound() * cm.driver_scale[k] / step[k]
+                            for k in moving)
 
     def target(self, u: float) -> Target:
         c, cd, _ = self.sched(np.array([u]))
@@ -266,7 +275,7 @@ class _Path:
             lo, q_lo = (s[n - 1], q[n - 1]) if n > 0 else start
             raise self._toggle(rod, lo, s[n], q_lo)
         if not ranged:
-            self._turnbacks(s, cd, q, start)
+            self._between(s, q, start)
         L = _rod_terms(cm, c, cd, cdd)[0]
         res = np.zeros(len(s))
         if len(cm.rod_names):
@@ -327,31 +336,29 @@ class _Path:
             self._reach = r
         return r
 
-    def _turnbacks(self, s, cd, q, start) -> None:
-        """Probe the intervals inside which a driver turns back (several moving drivers).
-
-        A motion could go out past a dead centre and come back between two
-        samples that both solve; where a driver's rate changes sign between
-        samples, the closed form is also evaluated at `probes` points inside.
-        (A motion that turns back twice inside one interval is sampled too
-        coarsely to be seen.)
-        """
+    def _between(self, s, q, start) -> None:
+        """Several moving drivers: the closed form also between the samples, at times
+        close enough (the motion laws' rate bounds, ``self.rate``) that no driver moves
+        more than reach.STEP_ANGLE, or STEP_LENGTH of the model size, from one checked
+        configuration to the next; a dead centre met there raises ToggleError."""
         from . import closedform
 
-        u, rate, qs = s, cd, q
-        if start[0] is not None:
-            u = np.r_[start[0], s]
-            rate = np.vstack([self.sched(np.array([start[0]]))[1], cd])
-            qs = np.vstack([start[1][None], q])
-        turn = np.flatnonzero(np.any(rate[:-1] * rate[1:] < 0, axis=1))
-        for k in turn:
-            probes = np.linspace(u[k], u[k + 1], 9)[1:-1]
-            c, cd_, cdd = self.sched(probes)
-            out = closedform.solve(self.kin.program, self.kin.cm, c, cd_, cdd, qs[k])
-            if out[-1] is not None:
-                n, rod = out[-1]
-                lo, q_lo = (probes[n - 1], out[0][n - 1]) if n > 0 else (u[k], qs[k])
-                raise self._toggle(rod, lo, probes[n], q_lo)
+        if self.rate is None:
+            return
+        u = s if start[0] is None else np.r_[start[0], s]
+        qs = q if start[0] is None else np.vstack([start[1][None], q])
+        pieces = np.ceil(np.diff(u) * self.rate)
+        for i in np.flatnonzero(pieces > 1):
+            n, q0, before = int(pieces[i]), qs[i], u[i]
+            for j in range(1, n, BETWEEN_CHUNK):
+                part = u[i] + (u[i + 1] - u[i]) * np.arange(j, min(n, j + BETWEEN_CHUNK)) / n
+                c, cd, cdd = self.sched(part)
+                out = closedform.solve(self.kin.program, self.kin.cm, c, cd, cdd, q0)
+                if out[-1] is not None:
+                    k, rod = out[-1]
+                    lo, q_lo = (part[k - 1], out[0][k - 1]) if k > 0 else (before, q0)
+                    raise self._toggle(rod, lo, part[k], q_lo)
+                q0, before = out[0][-1], part[-1]
 
     def _toggle(self, rod: str, lo: float, hi: float, q_lo) -> ToggleError:
         """Locate the dead centre between two samples by bisection on the closed form.
@@ -394,12 +401,12 @@ class _Path:
     def legs(self, a: float, b: float, probes: int = 8, turns: bool = True):
         """Split a sample interval into `probes` legs where a driver moves more than
         LEG_ANGLE (rad) or LEG_LENGTH (x model size) or, with `turns`, turns back
-        inside it.
+        inside it; with several moving drivers, into as many legs as the motion
+        laws' rate bound asks (see :meth:`_between`), if that is more.
 
         The samples alone could hide a motion that goes out past a toggle and
-        back between two samples; where the exact range check does not apply
-        (several moving drivers, no closed-form plan), tracking through the probes
-        follows the path the drivers really take (to the probes' resolution).
+        back between two samples; where the exact range check does not apply,
+        tracking through the legs follows the path the drivers really take.
         """
         cm = self.kin.cm
         u = np.linspace(a, b, probes + 1)
@@ -407,8 +414,12 @@ class _Path:
         step = np.diff(c, axis=0)
         turned = turns and np.any(step[1:] * step[:-1] < 0)
         far = np.abs(c - c[0]).max(initial=0.0) > 1.0
-        if not (turned or far):
+        n = probes if (turned or far) else 1
+        if self.rate is not None:          # several moving drivers: the rate bound's legs
+            n = max(n, int(np.ceil(abs(b - a) * self.rate)))
+        if n == 1:
             return [(a, b)]
+        u = np.linspace(a, b, n + 1)
         return list(zip(u[:-1], u[1:]))
 
     def assemble(self, u0: float) -> np.ndarray:

@@ -81,6 +81,11 @@ class _Extrema:
         """Time after which the value repeats itself, s (inf: not periodic)."""
         return math.inf
 
+    def rate_bound(self) -> float:
+        """The largest |f'| the law ever takes (its unit per s): for the step bound
+        of the checks between samples.  Constant: 0."""
+        return 0.0
+
     def ranges(self, t) -> tuple[np.ndarray, np.ndarray]:
         """Exact least and greatest value over each sample interval.
 
@@ -168,6 +173,9 @@ class Sine(_Extrema, Strict):
     def _period(self) -> float:
         return 1.0 / self.frequency
 
+    def rate_bound(self) -> float:
+        return abs(self.amplitude) * 2.0 * math.pi * self.frequency
+
     def critical_times(self, t0: float, t1: float) -> np.ndarray:
         """Crests and troughs ``(pi/2 + k pi) / w`` strictly inside (t0, t1), s.
 
@@ -239,6 +247,10 @@ class SmoothRamp(_Extrema, Strict):
     def scalar(self):
         return lambda t: tuple(float(x) for x in self.evaluate(t))
 
+    def rate_bound(self) -> float:
+        # 30 s^2 (1 - s)^2 peaks at s = 1/2: 15/8 of the mean rate
+        return 1.875 * abs(self.to - self.from_) / self.duration
+
 
 class Table(_Extrema, Strict):
     """Cubic spline through ``(times, values)`` with zero end slopes.
@@ -309,6 +321,16 @@ class Table(_Extrema, Strict):
         keep = _last_nonzero(sign)[:-1] * _last_nonzero(sign[::-1])[::-1][1:] < 0
         r = r[keep]
         return r[(r > t0) & (r < t1)]
+
+
+    def rate_bound(self) -> float:
+        """|slope| at the knots and at the roots of the curvature (the slope is a
+        quadratic on each segment, so its extremes are there)."""
+        sp = self.spline()
+        d = sp.derivative()
+        t = np.concatenate([np.asarray(self.times, dtype=float), d.derivative().roots(extrapolate=False)])
+        t = t[np.isfinite(t)]
+        return float(np.max(np.abs(d(t)), initial=0.0))
 
 
 def _last_nonzero(sign: np.ndarray) -> np.ndarray:

@@ -32,6 +32,8 @@ POLISH = 1e-3
 MAX_ITERATIONS = 25
 MIN_STEP = 1e-9
 """Smallest step, as a fraction of the whole tracked interval, before giving up."""
+DIP = 0.5
+"""Step control: the least fraction of a block's |det| one tracking step may keep."""
 TOGGLE_MEASURE = 1e-2
 """A block whose |det| has fallen below this fraction of its design value has
 reached a dead centre (when the path cannot be followed any further)."""
@@ -166,7 +168,8 @@ class PositionSolver:
         step would fall below ``MIN_STEP * span``.
         """
         J = self.jacobian(q)
-        sig = self.signs(J)
+        det = self.dets(J, signed=True)
+        sig = np.sign(det)
         u = u0
         pending = [u1]
         while pending:
@@ -178,19 +181,35 @@ class PositionSolver:
             qn, ok, _ = self.newton(guess, target(un))
             if ok:
                 Jn = self.jacobian(qn)
-                sn = self.signs(Jn)
+                dn = self.dets(Jn, signed=True)
+                sn = np.sign(dn)
                 ok = bool(np.all((sn == sig) | (sn == 0) | (sig == 0)))
                 why = "the assembly branch would change"
+                if ok and self._dips(det, dn, 0.5 * (q + guess)):
+                    ok, why = False, "a block's determinant falls towards zero"
             else:
                 why = "Newton-Raphson did not converge"
             if ok:
-                q, u, J, sig = qn, un, Jn, np.where(sn == 0, sig, sn)
+                q, u, J, det, sig = qn, un, Jn, dn, np.where(sn == 0, sig, sn)
                 pending.pop()
             elif abs(un - u) <= MIN_STEP * span:
                 raise Stuck(u, q, why)
             else:
                 pending.append(u + (un - u) / 2)
         return q
+
+    def _dips(self, det, det_new, q_mid) -> bool:
+        """Step control on the block determinants: a step is too long when a block's
+        |det| falls to less than half of its value at the step's start, or when at
+        the step's predicted midpoint it is less than half of the smaller end's.  So
+        the steps shorten as a determinant nears zero, and a touch of zero, with or
+        without a change of sign, ends in a step too small to take (a dead centre)
+        instead of being stepped over."""
+        a, b = np.abs(det), np.abs(det_new)
+        if np.any(b < DIP * a):
+            return True
+        mid = self.dets(self.jacobian(q_mid))
+        return bool(np.any(mid < DIP * np.minimum(a, b)))
 
     def diagnose(self, stuck: Stuck, where: str) -> SolveError:
         """Turn a Stuck into the error the user sees, naming the constraint."""
