@@ -144,6 +144,20 @@ def _parser() -> argparse.ArgumentParser:
     tr.add_argument("--threshold", type=_finite, default=30.0, metavar="DEG",
                     help="warn below this transmission angle (default 30 deg)")
     tr.add_argument("--json", action="store_true", help="print JSON instead of text")
+    # one handler per command: (args, model, session) -> exit code
+    c.set_defaults(func=_run_check)
+    s.set_defaults(func=_run_motion)
+    w.set_defaults(func=_run_motion)
+    ld.set_defaults(func=_run_loads)
+    eq.set_defaults(func=_run_equations)
+    rp.set_defaults(func=_run_report)
+    iv.set_defaults(func=_run_dynamics)
+    dy.set_defaults(func=_run_dynamics)
+    mo.set_defaults(func=_run_dynamics)
+    sd.set_defaults(func=_run_study)
+    op.set_defaults(func=_run_optimize)
+    rg.set_defaults(func=_run_rig)
+    tr.set_defaults(func=_run_travel)
     return p
 
 
@@ -297,84 +311,84 @@ def _run_motion(args, model, session) -> int:
 
 
 def _run(args, session) -> int:
-    model = load(args.model)
-    if args.command == "check":
-        from . import closedform
-        from .compiled import compile_model
-        from .structure import analyse
+    return args.func(args, load(args.model), session)
 
-        from .kinematics import design_check
 
-        cm = compile_model(model)
-        st = analyse(cm, model)
-        design_check(model)
-        solution = closedform.describe(closedform.plan(cm, st), cm)
-        free = ()
-        if st.dof_with_drivers > 0 and not st.dead_centres:
-            from .dynamics import free_coordinates
+def _run_check(args, model, session) -> int:
+    from . import closedform
+    from .compiled import compile_model
+    from .kinematics import design_check
+    from .structure import analyse
 
-            free = free_coordinates(model)[1]
-        if args.json:
-            session.say(json.dumps(st.to_dict() | {"solution": solution, "free_coordinates": list(free)}, indent=2))
-        else:
-            how = ("closed form, block by block: " + "; ".join(f"{b['equation']} -> {b['unknown']} ({b['kind']})"
-                                                             for b in solution["blocks"])
-                   if solution["method"] == "closed-form" else "Newton-Raphson (not every block has a closed form)")
-            if free:
-                how = (f"kinematics needs drivers for {st.dof_with_drivers} more freedom(s); forward dynamics "
-                       f"takes {', '.join(free)} as independent coordinates")
-            session.say(f"{st}\nsolution          {how}")
+    cm = compile_model(model)
+    st = analyse(cm, model)
+    design_check(model)
+    solution = closedform.describe(closedform.plan(cm, st), cm)
+    free = ()
+    if st.dof_with_drivers > 0 and not st.dead_centres:
+        from .dynamics import free_coordinates
+
+        free = free_coordinates(model)[1]
+    if args.json:
+        session.say(json.dumps(st.to_dict() | {"solution": solution, "free_coordinates": list(free)}, indent=2))
         return 0
-    if args.command == "report":
-        from .report import write_report
+    how = ("closed form, block by block: " + "; ".join(f"{b['equation']} -> {b['unknown']} ({b['kind']})"
+                                                     for b in solution["blocks"])
+           if solution["method"] == "closed-form" else "Newton-Raphson (not every block has a closed form)")
+    if free:
+        how = (f"kinematics needs drivers for {st.dof_with_drivers} more freedom(s); forward dynamics "
+               f"takes {', '.join(free)} as independent coordinates")
+    session.say(f"{st}\nsolution          {how}")
+    return 0
 
-        output = session.file(args.output, "--output", {"html", "htm"})
-        _times(args.t_end, args.dt, "report")
-        study = None
-        if args.study:
-            from .study import load_study, run_study
 
-            study = run_study(model, load_study(args.study))
-        write_report(model, output, args.t_end, args.dt, study)
-        session.say(f"wrote {args.output}")
-        return 0
-    if args.command == "equations":
-        from .equations import equations
+def _run_report(args, model, session) -> int:
+    from .report import write_report
 
-        e = equations(model)
-        session.say(e.text() if args.text else e.latex())
-        return 0
-    if args.command in ("inverse", "dynamics", "modes"):
-        return _run_dynamics(args, model, session)
-    if args.command == "study":
-        return _run_study(args, model, session)
-    if args.command == "optimize":
-        from .optimize import load_opt, optimize
-        from .tables import write_text
+    output = session.file(args.output, "--output", {"html", "htm"})
+    _times(args.t_end, args.dt, "report")
+    study = None
+    if args.study:
+        from .study import load_study, run_study
 
-        output = session.file(args.output, "--output", {"yaml", "yml"})
-        res = optimize(model, load_opt(args.opt))
-        write_text(output, _rewritten(args.model, res.model))
-        session.say(json.dumps(res.to_dict(), indent=2) if args.json else
-                    "\n".join([f"{'converged' if res.success else 'not converged'}: {res.message}"]
-                              + [f"{k} = {v:.6g}" for k, v in res.values.items()]
-                              + [f"{k}: {v:.6g}" for k, v in res.responses.items()]))
-        if not res.success:
-            session.say(f"not written: {args.output} (the optimisation did not converge)")
-        return 0 if res.success else 3
-    if args.command == "rig":
-        return _run_rig(args, model, session)
-    if args.command == "travel":
-        from .travel import travel
+        study = run_study(model, load_study(args.study))
+    write_report(model, output, args.t_end, args.dt, study)
+    session.say(f"wrote {args.output}")
+    return 0
 
-        if not 0 <= args.threshold <= 90:
-            raise ModelError("--threshold", f"must be an angle from 0 to 90 deg, got {args.threshold:g}")
-        res = travel(model, args.driver, args.threshold)
-        session.say(json.dumps(res.to_dict(), indent=2) if args.json else res)
-        return 0
-    if args.command == "loads":
-        return _run_loads(args, model, session)
-    return _run_motion(args, model, session)
+
+def _run_equations(args, model, session) -> int:
+    from .equations import equations
+
+    e = equations(model)
+    session.say(e.text() if args.text else e.latex())
+    return 0
+
+
+def _run_optimize(args, model, session) -> int:
+    from .optimize import load_opt, optimize
+    from .tables import write_text
+
+    output = session.file(args.output, "--output", {"yaml", "yml"})
+    res = optimize(model, load_opt(args.opt))
+    write_text(output, _rewritten(args.model, res.model))
+    session.say(json.dumps(res.to_dict(), indent=2) if args.json else
+                "\n".join([f"{'converged' if res.success else 'not converged'}: {res.message}"]
+                          + [f"{k} = {v:.6g}" for k, v in res.values.items()]
+                          + [f"{k}: {v:.6g}" for k, v in res.responses.items()]))
+    if not res.success:
+        session.say(f"not written: {args.output} (the optimisation did not converge)")
+    return 0 if res.success else 3
+
+
+def _run_travel(args, model, session) -> int:
+    from .travel import travel
+
+    if not 0 <= args.threshold <= 90:
+        raise ModelError("--threshold", f"must be an angle from 0 to 90 deg, got {args.threshold:g}")
+    res = travel(model, args.driver, args.threshold)
+    session.say(json.dumps(res.to_dict(), indent=2) if args.json else res)
+    return 0
 
 
 def _run_dynamics(args, model, session) -> int:
