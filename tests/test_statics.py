@@ -6,7 +6,10 @@ Every expected value comes from outside ``aerolink.statics``:
   effort * ds + sum_i H_i d(delta_i) + sum of the loads' powers = 0, with the
   surface rates, point rates and body rates taken by finite differences of the
   sweep's deflections, point positions and coordinates (never from ``qd``);
-- finite differences of a potential for conservative loads;
+- finite differences of a potential for conservative loads; gravity's power and
+  potential from each body's weight m g (mass in kg x gravity in m/s^2 / newtons per
+  force unit) at its centre of mass, a point added to the model at ``com`` so that the
+  sweep carries it (a rod's mass half at each end);
 - planar statics solved by hand: a crank held by a rod or an actuator,
   T = -tau / (r sin(gamma)); a crank and rocker; joint reactions from the free
   body of one crank and from the balance of the whole mechanism;
@@ -130,10 +133,36 @@ def load_values(model, ld, driver, s):
     return F, T
 
 
+KG = {"kg": 1.0, "lb": 0.45359237}                            # kg per mass unit (exact)
+METRE = {"mm": 1e-3, "m": 1.0, "in": 0.0254}                  # m per length unit (exact)
+NEWTON = {"N": 1.0, "lbf": LBF}                               # N per force unit
+
+
+def with_weights(model):
+    """The model with a point ``com_<body>`` at each body's centre of mass, and the
+    weights [(point, W (3,) in the model's force unit)]: the bodies' at their centres of
+    mass, each massive rod's half at each end."""
+    d = model.to_dict()
+    u = d.get("units", {})
+    g = np.asarray(d.get("gravity") or (0.0, 0.0, 0.0), dtype=float)
+    k = KG[u.get("mass", "kg")] * METRE[u.get("length", "mm")] / NEWTON[u.get("force", "N")]
+    out = []
+    for name, b in d["bodies"].items():
+        if b.get("mass") is not None:
+            d["points"][f"com_{name}"] = {"body": name, "at": list(b["com"])}
+            out.append((f"com_{name}", k * b["mass"] * g))
+    for c in d.get("constraints", {}).values():
+        if c.get("type") == "rod" and c.get("mass") is not None:
+            out += [(p, 0.5 * k * c["mass"] * g) for p in c["between"]]
+    return model_from_dict(d), out
+
+
 def power_terms(model, driver, s):
     """The terms of the virtual power per unit input at samples s, force x length per input
-    unit: effort, each surface's H d(delta)/ds, each load's F . dX/ds + T . omega."""
+    unit: effort, each surface's H d(delta)/ds, each load's F . dX/ds + T . omega, and
+    gravity's sum of W . dX_com/ds."""
     n = len(s)
+    model, weights = with_weights(model)
     res = loads(model, driver, stencil_values(s))
     terms = {"effort": res.effort[driver][:n] * model.driver_scale(driver)}
     for name in model.surfaces:
@@ -146,6 +175,8 @@ def power_terms(model, driver, s):
         if ld.body != model.ground:
             p += np.einsum("ni,ni->n", T, omega(model, res, ld.body, n))
         terms[f"load {name}"] = p
+    if weights:
+        terms["gravity"] = sum(W @ fd(res.kinematics.point(pt), n).T for pt, W in weights)
     return terms
 
 
@@ -226,17 +257,20 @@ def test_virtual_power_of_the_flap_actuator_per_mm():
     """Actuator force (N) times 1 mm of stroke against H d(delta) (N mm x rad per mm)."""
     m = aerolink.load(FLAP)
     terms = power_terms(m, "stroke", np.linspace(0.0, 59.0, 5))
-    assert set(terms) == {"effort", "surface main_flap"}
+    assert set(terms) == {"effort", "surface main_flap"} | ({"gravity"} if m.gravity else set())
     assert_power_balance(terms)
 
 
 def test_stick_force_is_the_sum_of_hinge_moments_times_gearing():
-    """docs/references.md: F ds = sum(H_i d delta_i); the effort the driver supplies is its negative."""
-    m = aerolink.load(SEED)
+    """docs/references.md: F ds = sum(H_i d delta_i); the effort the driver supplies is its
+    negative (here with the weights' power sum W . dX_com, the seed having gravity)."""
+    m, weights = with_weights(aerolink.load(SEED))
+    assert weights
     s = np.linspace(-10.0, 10.0, 5)
     res = loads(m, "roll_input", stencil_values(s))
     n = len(s)
     pilot = sum(res.hinge_moment[k][:n] * fd(res.deflection[k], n) for k in m.surfaces)  # N mm per rad of stick
+    pilot = pilot + sum(W @ fd(res.kinematics.point(pt), n).T for pt, W in weights) / DEG
     np.testing.assert_allclose(res.effort["roll_input"][:n], -pilot, rtol=1e-9, atol=1e-9 * np.abs(pilot).max())
 
 
@@ -244,7 +278,8 @@ def test_stick_force_is_the_sum_of_hinge_moments_times_gearing():
 
 def test_effort_is_the_derivative_of_a_potential_seed():
     """Constant force F at a hand point, constant hinge moments and a linear trim spring about the
-    stick axis: V(s) = -F . X_hand(s) - sum H_i delta_i(s) - k s^2 / 2 (rad), effort = dV/d(theta)."""
+    stick axis: V(s) = -F . X_hand(s) - sum H_i delta_i(s) - k s^2 / 2 (rad) - sum W . X_com(s)
+    (the seed's gravity), effort = dV/d(theta)."""
     d = seed_dict()
     d["points"]["hand_pt"] = {"body": "stick", "at": [0, 0, 400]}
     H = {"right": -2000.0, "left": 3500.0}
@@ -254,13 +289,13 @@ def test_effort_is_the_derivative_of_a_potential_seed():
     F = np.array([7.0, -40.0, 12.0])
     d["loads"] = {"hand": {"body": "stick", "point": "hand_pt", "force": F.tolist()},
                   "trim": {"body": "stick", "per_input": {"driver": "roll_input", "torque": [kt, 0, 0]}}}
-    m = model_from_dict(d)
+    m, weights = with_weights(model_from_dict(d))
     s = np.linspace(-14.0, 14.0, 8)
     n = len(s)
     v = stencil_values(s)
     res = loads(m, "roll_input", v)
     V = -res.kinematics.point("hand_pt") @ F - sum(h * res.deflection[k] * DEG for k, h in H.items()) \
-        - kt * v * v * DEG / 2                                       # N mm
+        - kt * v * v * DEG / 2 - sum(res.kinematics.point(pt) @ W for pt, W in weights)   # N mm
     dV = fd(V, n) / DEG                                              # N mm per rad of stick
     np.testing.assert_allclose(res.effort["roll_input"][:n], dV, rtol=1e-9, atol=1e-9 * np.abs(dV).max())
 
@@ -475,16 +510,19 @@ def test_joint_reactions_carry_no_moment_about_their_axis(name):
         assert np.all(np.abs(along) <= 1e-9 * scale), (body, along)
 
 
-def external_wrench(m, res, driver, s):
+def external_wrench(m, res, driver, s, weights=()):
     """Sum of the forces and of the moments about the global origin on the whole moving
     mechanism, from everything but the ground joints' reactions: applied loads, hinge moments
     (H about the hinge direction that turns the trailing edge down), drivers' efforts on
     ground-hinged coordinates, and rods that end on the ground (T along the rod towards the
-    ground point)."""
+    ground point), and the weights (`weights`, as from with_weights)."""
     n = len(s)
     F = np.zeros((n, 3))
     M = np.zeros((n, 3))
     X = res.kinematics.point
+    for pt, W in weights:
+        F += W
+        M += np.cross(X(pt), W)
     for name, ld in m.loads.items():
         if ld.body == m.ground:
             continue
@@ -523,8 +561,9 @@ def test_whole_mechanism_balance(name):
     else:
         build, driver, s = MODELS[name]
         m = build()
+    m, weights = with_weights(m)
     res = loads(m, driver, s)
-    F, M = external_wrench(m, res, driver, s)
+    F, M = external_wrench(m, res, driver, s, weights)
     RF, RM = np.zeros_like(F), np.zeros_like(M)
     for body, w in res.reaction.items():
         j = m.bodies[body].joint
@@ -566,13 +605,20 @@ def scale_forces(d: dict, k: float) -> dict:
 
 def to_metres(d: dict) -> dict:
     """The same model in m: lengths / 1000; q (N/mm^2) x 1e6, S / 1e6, c / 1000; torques
-    (N mm) / 1000; forces unchanged."""
+    (N mm) / 1000; forces unchanged; gravity (mm/s^2) and centres of mass / 1000, inertias
+    (kg mm^2) / 1e6."""
     d = copy.deepcopy(d)
     k = 1e-3
     d["units"]["length"] = "m"
+    if d.get("gravity") is not None:
+        d["gravity"] = [x * k for x in d["gravity"]]
     for p in d["points"].values():
         p["at"] = [x * k for x in p["at"]]
     for b in d["bodies"].values():
+        if b.get("com") is not None:
+            b["com"] = [x * k for x in b["com"]]
+        if b.get("inertia") is not None:
+            b["inertia"] = [x * k * k for x in b["inertia"]]
         if "origin" in b["joint"]:
             b["joint"]["origin"] = [x * k for x in b["joint"]["origin"]]
         if b["joint"]["type"] == "prismatic":

@@ -48,12 +48,13 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
+from .elements import (Wrench, check_route, configuration, element_potential, element_wrenches, gravity_potential,
+                       gravity_vector, gravity_wrenches, inertia_unit, joint, mass_properties, pair, spring_tensions)
 from .errors import ModelError, SolveError, ToggleError
 from .kinematics import Kinematics, KinematicsResult, _rod_terms
 from .statics import LoadsResult, applied_wrenches, generalized_forces
 from .solver import solve_linear
 from .tables import ColumnTable
-from .units import FORCE_UNITS, LENGTH_UNITS, MASS_UNITS
 
 RTOL = 1e-8
 """Default relative tolerance of forward dynamics (absolute: RTOL * ATOL in kernel units).
@@ -182,15 +183,15 @@ class Dynamics:
         self.model = model
         self.kin = kin = Kinematics(model)
         cm = self.cm = kin.cm
-        u = model.units
-        self.unit = MASS_UNITS[u.mass] * LENGTH_UNITS[u.length] / FORCE_UNITS[u.force]
-        self.bodies = _mass_properties(model, cm)
-        self.gravity = np.zeros(3) if model.gravity is None else np.asarray(model.gravity, dtype=float)
+        self.unit = inertia_unit(model)
+        self.bodies = mass_properties(model, cm)
+        self.gravity = gravity_vector(model)
         self.forces = [model.drivers[d].force.scalar() if model.drivers[d].force is not None else None
                        for d in cm.driver_names]
         self.k = len(cm.driver_names)
         self.compiled = Compiled.build(self) if route == "auto" else None
         self.route = "compiled" if self.compiled is not None else "general"
+        check_route(model, self.route)
 
     # ---- kinematics of the independent coordinates --------------------------------
     def state(self, z, zd, q_guess):
@@ -232,74 +233,23 @@ class Dynamics:
         return self.unit * M, self.unit * h
 
     # ---- applied forces --------------------------------------------------------------
-    def element_wrenches(self, t, q, qd, X, vel, S):
-        """Springs and torsion springs, and the driver force laws, as wrenches, at N samples.
-
-        t : (N,) s; q, qd : (N, n) kernel units; X, vel : (N, np, 3) point
-        positions and velocities; S : (N, n, 6) joint axes.  Returns (element
-        wrenches, force-law wrenches, damping power (N,)).  A joint torque acts
-        on the body and, reversed, on its parent.
-        """
-        cm, model = self.cm, self.model
-        N = q.shape[0]
-        point = {p: i for i, p in enumerate(cm.point_names)}
-        elements, laws, power = [], [], np.zeros(N)
-        z3 = np.zeros((N, 3))
-
-        def pair(out, p, r, T):     # tension T (N,) pulls p and r together
-            d = X[:, p] - X[:, r]
-            n_ = d / np.linalg.norm(d, axis=1)[:, None]
-            out.extend([(cm.point_body[p], int(p), -T[:, None] * n_, z3), (cm.point_body[r], int(r), T[:, None] * n_, z3)])
-
-        def joint(out, j, tau):     # a torque (revolute) or force (prismatic) tau (N,) on coordinate j
-            b = int(np.flatnonzero(cm.body_coord == j)[0])
-            parent = cm.body_parent[b]
-            if cm.is_angle[j]:
-                w = tau[:, None] * S[:, j, :3]
-                out.extend([(b, -1, z3, w), (parent, -1, z3, -w)])
-            else:                   # equal and opposite at one place (the global origin)
-                f = tau[:, None] * S[:, j, 3:]
-                out.extend([(b, z3, f, z3), (parent, z3, -f, z3)])
-
-        bushings = [el for el in model.elements.values() if el.type == "bushing"]
-        if bushings:
-            R, tt, _ = cm.frames(q)
-            Vb, _ = cm.twists(S, qd)
-        for el in bushings:
-            ia, ib, xb, x, xd, Ra, Jinv = _bushing(cm, model, el, R, tt, Vb)
-            f = x @ np.asarray(el.stiffness).T + xd @ np.asarray(el.damping).T
-            F = np.einsum("Nij,Nj->Ni", Ra, f[:, :3])
-            M = np.einsum("Nij,Nkj,Nk->Ni", Ra, Jinv, f[:, 3:])
-            elements.extend([(ib, xb, -F, -M), (ia, xb, F, M)])
-            power += np.einsum("Ni,ij,Nj->N", xd, np.asarray(el.damping), xd)
-        for el in model.elements.values():
-            if el.type == "bushing":
-                continue
-            if el.type == "spring":
-                p, r = point[el.between[0]], point[el.between[1]]
-                d = X[:, p] - X[:, r]
-                L = np.linalg.norm(d, axis=1)
-                Ld = np.einsum("Ni,Ni->N", d, vel[:, p] - vel[:, r]) / L
-                L0 = el.free_length if el.free_length is not None else model.design_distance(*el.between)
-                pair(elements, p, r, el.stiffness * (L - L0) + el.damping * Ld + el.preload)
-                power += el.damping * Ld * Ld
-            else:
-                j = cm.coordinates.index(el.coordinate)
-                s = model.angle_scale() if cm.is_angle[j] else 1.0
-                x = q[:, j] - el.neutral * s
-                x = np.sign(x) * np.maximum(np.abs(x) - 0.5 * el.free_play * s, 0.0)
-                joint(elements, j, -el.stiffness * x - el.damping * qd[:, j])
-                power += el.damping * qd[:, j] ** 2
+    def law_wrenches(self, t, conf) -> list:
+        """The drivers' force laws at times t (N,) s as Wrenches, at a Configuration of N
+        samples: a coordinate driver's on its joint (reversed on the parent), an
+        actuator's pushing along its rod."""
+        cm = self.cm
+        N = conf.q.shape[0]
         F = np.array([self.force_laws(ti) for ti in np.atleast_1d(t)]).reshape(N, self.k)
+        laws = []
         for k in range(self.k):
             if self.forces[k] is None:
                 continue
             if cm.driver_coord[k] >= 0:
-                joint(laws, cm.driver_coord[k], F[:, k])
-            else:                   # an actuator pushing along its rod
+                laws += joint(cm, conf, cm.driver_coord[k], F[:, k])
+            else:
                 p, r = cm.rod_points[cm.driver_rod[k]]
-                pair(laws, p, r, -F[:, k])
-        return elements, laws, power
+                laws += pair(cm, conf, p, r, -F[:, k])
+        return laws
 
     def force_laws(self, t) -> np.ndarray:
         """The drivers' force-law efforts at time t (0 for a driver without one), model units."""
@@ -309,49 +259,21 @@ class Dynamics:
         """Generalized applied forces (n,), the damping power and the power of the
         non-conservative applied forces (hinge moments, loads, force laws), model units."""
         cm, model = self.cm, self.model
-        Q1 = q[None]
-        R, tt, S = fr = cm.frames(Q1)
-        X = cm.positions(Q1, fr)
+        conf = configuration(cm, q[None], qd[None])
+        X, S = conf.X, conf.S
         conv = np.where(cm.is_angle, 1.0 / model.angle_scale(), 1.0)
         values = {d: np.array([z[k] / cm.driver_scale[k]]) for k, d in enumerate(cm.driver_names)}
-        work, _, _ = applied_wrenches(self.kin, Q1 * conv, S, values)
-        gravity = []
-        for b, m, c, I in self.bodies:             # gravity at the centre of mass
-            x = np.einsum("ij,j->i", R[0, b], c) + tt[0, b]
-            gravity.append((b, x[None], (self.unit * m * self.gravity)[None], np.zeros((1, 3))))
-        V, _ = cm.twists(S, qd[None])
-        vel, _ = cm.point_motion(X, V, np.zeros_like(V))
-        elements, laws, power = self.element_wrenches(np.array([t]), Q1, qd[None], X, vel, S)
-        Qw = generalized_forces(cm, X, S, work + laws)[0]
-        return Qw + generalized_forces(cm, X, S, gravity + elements)[0], float(power[0]), float(Qw @ qd)
+        work, _, _ = applied_wrenches(self.kin, conf.q * conv, S, values)
+        elements, power = element_wrenches(model, cm, conf)
+        Qw = generalized_forces(cm, X, S, work + self.law_wrenches(np.array([t]), conf))[0]
+        passive = gravity_wrenches(model, self.bodies, conf) + elements
+        return Qw + generalized_forces(cm, X, S, passive)[0], float(power[0]), float(Qw @ qd)
 
     def potential(self, q) -> float:
         """Gravity and spring energy (force x length): gravity measured from the design
         position, springs from their free length (or neutral, outside the free play)."""
-        cm, model = self.cm, self.model
-        Q1 = q[None]
-        R, tt, _ = fr = cm.frames(Q1)
-        X = cm.positions(Q1, fr)
-        E = 0.0
-        for b, m, c, I in self.bodies:
-            x = R[0, b] @ c + tt[0, b]
-            E -= self.unit * m * self.gravity @ (x - c)
-        point = {p: i for i, p in enumerate(cm.point_names)}
-        for el in model.elements.values():
-            if el.type == "bushing":
-                x = _bushing(cm, model, el, R, tt, np.zeros((1, len(cm.body_names), 6)))[3][0]
-                E += 0.5 * x @ np.asarray(el.stiffness) @ x
-            elif el.type == "spring":
-                p, r = point[el.between[0]], point[el.between[1]]
-                L = np.linalg.norm(X[0, p] - X[0, r])
-                L0 = el.free_length if el.free_length is not None else model.design_distance(*el.between)
-                E += 0.5 * el.stiffness * (L - L0) ** 2 + el.preload * (L - model.design_distance(*el.between))
-            else:
-                j = cm.coordinates.index(el.coordinate)
-                s = model.angle_scale() if cm.is_angle[j] else 1.0
-                x = abs(q[j] - el.neutral * s) - 0.5 * el.free_play * s
-                E += 0.5 * el.stiffness * max(x, 0.0) ** 2
-        return E
+        conf = configuration(self.cm, q[None])
+        return float(gravity_potential(self.model, self.bodies, conf)[0] + element_potential(self.model, self.cm, conf)[0])
 
     # ---- the reduced equations ----------------------------------------------------------
     def reduced(self, t, z, zd, q_guess) -> ReducedEquations:
@@ -849,102 +771,30 @@ def free_coordinates(model):
     return model_from_dict(d), tuple(free)
 
 
-def _jl_inv(th):
-    """Inverse of the left Jacobian of SO(3) at rotation vectors th (N, 3): (N, 3, 3),
-    d theta = J^-1 d phi for a small rotation d phi applied on the left."""
-    a = np.linalg.norm(th, axis=1)
-    K = np.zeros((len(th), 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -th[:, 2], th[:, 1], -th[:, 0]
-    K -= np.transpose(K, (0, 2, 1))
-    small = a < 1e-4
-    safe = np.where(small, 1.0, a)
-    c = np.where(small, 1.0 / 12.0 + a * a / 720.0,
-                 1.0 / safe ** 2 - (1.0 + np.cos(safe)) / (2.0 * safe * np.sin(safe)))
-    return np.eye(3) - 0.5 * K + c[:, None, None] * K @ K
-
-
-def _bushing(cm, model, el, R, t, V):
-    """A bushing's state at N configurations: body indices (A, B; -1 for the ground),
-    B's point (N, 3), deflection x = (u, theta) (N, 6) and its rate (N, 6) in A's
-    axes, A's rotation (N, 3, 3) and J_l^-1(theta) (N, 3, 3)."""
-    from scipy.spatial.transform import Rotation
-
-    N = R.shape[0]
-    index = {b: i for i, b in enumerate(cm.body_names)} | {model.ground: -1}
-    ia, ib = index[el.bodies[0]], index[el.bodies[1]]
-
-    def frame(i):
-        if i < 0:
-            return np.broadcast_to(np.eye(3), (N, 3, 3)), np.zeros((N, 3)), np.zeros((N, 3)), np.zeros((N, 3))
-        return R[:, i], t[:, i], V[:, i, :3], V[:, i, 3:]
-
-    (Ra, ta, wa, va), (Rb, tb, wb, vb) = frame(ia), frame(ib)
-    P = np.asarray(el.at, dtype=float)
-    xa, xb = Ra @ P + ta, Rb @ P + tb
-    u = np.einsum("Nji,Nj->Ni", Ra, xb - xa)
-    th = Rotation.from_matrix(np.einsum("Nji,Njk->Nik", Ra, Rb)).as_rotvec()
-    Jinv = _jl_inv(th)
-    ud = np.einsum("Nji,Nj->Ni", Ra, (vb + np.cross(wb, xb)) - (va + np.cross(wa, xb)))
-    thd = np.einsum("Nij,Nkj,Nk->Ni", Jinv, Ra, wb - wa)
-    return ia, ib, xb, np.hstack([u, th]), np.hstack([ud, thd]), Ra, Jinv
-
-
-def _mass_properties(model, cm) -> list:
-    """(body index, mass, centre of mass, inertia about it (3, 3)) of every body with
-    mass, a rod's mass lumped half at each end (parallel-axis theorem)."""
-    index = {b: i for i, b in enumerate(cm.body_names)}
-    props = {}
-    for name, b in model.bodies.items():
-        if b.mass is not None:
-            I = np.zeros((3, 3)) if b.inertia is None else np.array(
-                [[b.inertia[0], b.inertia[3], b.inertia[4]], [b.inertia[3], b.inertia[1], b.inertia[5]],
-                 [b.inertia[4], b.inertia[5], b.inertia[2]]])
-            props[name] = (b.mass, np.asarray(b.com, dtype=float), I)
-    for rod in model.constraints.values():
-        if rod.type != "rod" or rod.mass is None:
-            continue
-        for p in rod.between:
-            body = model.points[p].body
-            if body == model.ground:
-                continue
-            x = np.asarray(model.points[p].at, dtype=float)
-            m0, c0, I0 = props.get(body, (0.0, x, np.zeros((3, 3))))
-            mp = 0.5 * rod.mass
-            m = m0 + mp
-            c = (m0 * c0 + mp * x) / m
-
-            def shift(mass, r):
-                return mass * (r @ r * np.eye(3) - np.outer(r, r))
-
-            props[body] = (m, c, I0 + shift(m0, c0 - c) + shift(mp, x - c))
-    return [(index[b], m, c, I) for b, (m, c, I) in props.items()]
-
-
 def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:
     """Efforts, rod forces and reactions along a motion, inertia and gravity included
     (d'Alembert), with the drivers at values (N, k), model units.  The efforts are
     what each driver applies, force law or not (in a forward run: its force law,
     or zero where it has none)."""
-    from .statics import _equilibrium, _State
+    from .statics import _equilibrium
 
     kin, cm, model = dyn.kin, dyn.cm, dyn.model
     to_k = np.where(cm.is_angle, model.angle_scale(), 1.0)
     Q, Qd, Qdd = res.q * to_k, res.qd * to_k, res.qdd * to_k
-    R, t, S = fr = cm.frames(Q)
-    X = cm.positions(Q, fr)
-    wrenches, deflection, moments = applied_wrenches(kin, res.q, S, {d: values[:, k] for k, d in
-                                                                     enumerate(cm.driver_names)})
+    conf = configuration(cm, Q, Qd)
+    check_route(model, "inverse")
+    wrenches, deflection, moments = applied_wrenches(kin, res.q, conf.S, {d: values[:, k] for k, d in
+                                                                          enumerate(cm.driver_names)})
     _, bodies = dyn._com_terms(Q, Qd, Qdd)
-    for b, m, x, v, a, w, al, Ig in bodies:        # d'Alembert: minus mass times acceleration, and gravity
-        F = dyn.unit * m * (dyn.gravity[None] - a)
+    for b, m, x, v, a, w, al, Ig in bodies:        # d'Alembert: minus mass times acceleration
         T = -dyn.unit * (np.einsum("Nij,Nj->Ni", Ig, al) + np.cross(w, np.einsum("Nij,Nj->Ni", Ig, w)))
-        wrenches.append((b, x, F, T))
-    V, _ = cm.twists(S, Qd)
-    vel, _ = cm.point_motion(X, V, np.zeros_like(V))
-    elements, _, _ = dyn.element_wrenches(res.values, Q, Qd, X, vel, S)
+        wrenches.append(Wrench(b, x, -dyn.unit * m * a, T))
+    elements, _ = element_wrenches(model, cm, conf)
+    wrenches += gravity_wrenches(model, dyn.bodies, conf) + elements
     # the efforts are what the drivers apply: a forward run's force laws come out as efforts
-    effort, force, reaction, _ = _equilibrium(kin, _State(Q, R, t, S, X), wrenches + elements)
-    return LoadsResult(res, deflection, moments, effort, force, reaction, model.units.model_dump())
+    effort, force, reaction, _ = _equilibrium(kin, conf, wrenches)
+    return LoadsResult(res, deflection, moments, effort, force, reaction, model.units.model_dump(),
+                       element_force=spring_tensions(model, cm, conf))
 
 
 def inverse(model, times) -> LoadsResult:

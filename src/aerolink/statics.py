@@ -1,15 +1,17 @@
 """Statics along a sweep: driver efforts, rod forces and joint reactions.
 
 At each configuration of a sweep, the applied loads (hinge moments of the
-surfaces, the model's `loads`) give generalized forces ``Qa`` in the joint
-coordinates; equilibrium with the constraints is ``Qa + Phi_q^T mu = 0``
+surfaces, the model's `loads`, gravity at each body's centre of mass and the
+force elements at rest: springs with their preload, torsion springs with
+their free play, bushings; see :mod:`aerolink.elements`) give generalized
+forces ``Qa`` in the joint coordinates; equilibrium with the constraints is ``Qa + Phi_q^T mu = 0``
 (Lagrange multipliers ``mu``, one per kept equation: closures, actuators,
 drivers).  From the multipliers:
 
 - a coordinate driver's effort: the torque (revolute) or force (prismatic) it
   applies to its coordinate, positive in the direction of increasing value;
 - a rod's axial force, tension positive; an actuator's effort is its axial
-  force, pushing (extending) positive;
+  force, pushing (extending) positive; a spring's force, tension positive;
 - every tree joint's reaction: the force and moment (about the joint origin)
   the parent applies to the body, global frame, from the equilibrium of the
   body and everything that hangs on it.
@@ -27,15 +29,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .elements import (
+    Configuration,
+    Wrench,
+    check_route,
+    configuration,
+    element_wrenches,
+    gravity_wrenches,
+    mass_properties,
+    spring_tensions,
+)
 from .errors import ModelError
 from .kinematics import Kinematics, KinematicsResult, real_array, unique_columns
 from .tables import ColumnTable
 from .units import FORCE_UNITS
 
 
-def _force_columns(force: dict, reaction: dict) -> list:
-    """``force:<rod>`` and ``reaction:<body>.fx ... .mz`` columns as (name, owner, array)."""
+def _force_columns(force: dict, reaction: dict, element_force: dict) -> list:
+    """``force:<rod>``, ``force:<spring>`` and ``reaction:<body>.fx ... .mz`` columns as
+    (name, owner, array)."""
     cols = [(f"force:{k}", f"rod {k}", v) for k, v in force.items()]
+    cols += [(f"force:{k}", f"element {k}", v) for k, v in element_force.items()]
     for body, w in reaction.items():
         for i, c in enumerate(("fx", "fy", "fz", "mx", "my", "mz")):
             cols.append((f"reaction:{body}.{c}", f"body {body}", w[:, i]))
@@ -65,6 +79,8 @@ class LoadsResult(ColumnTable):
         the grip point, along the grip's motion for increasing input (the stick
         force); empty without a grip point
     grip : the grip point, or None
+    element_force : {spring: (N,)} force unit, tension positive (preload and, in a
+        motion, damping included); columns ``force:<spring>`` after the rods'
     """
 
     kinematics: KinematicsResult
@@ -76,6 +92,7 @@ class LoadsResult(ColumnTable):
     units: dict
     grip_force: dict = field(default_factory=dict)
     grip: str | None = None
+    element_force: dict = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.kinematics)
@@ -88,7 +105,7 @@ class LoadsResult(ColumnTable):
         cols += [(f"hinge_moment:{s}", f"surface {s}", v) for s, v in self.hinge_moment.items()]
         cols += [(f"effort:{d}", f"driver {d}", v) for d, v in self.effort.items()]
         cols += [(f"grip_force:{d}", f"driver {d}", v) for d, v in self.grip_force.items()]
-        return _columns(cols + _force_columns(self.force, self.reaction))
+        return _columns(cols + _force_columns(self.force, self.reaction, self.element_force))
 
     def plot(self, path=None):
         """Efforts and rod forces against the input (matplotlib); see :mod:`aerolink.plotting`."""
@@ -145,13 +162,17 @@ def loads(model, driver: str, values, kin: Kinematics | None = None, grip: str |
     ``F = E / |dp/d(input)|`` with the input in kernel units (rad for an angle:
     a torque E in force x length gives a force).  Positive F pushes the grip the
     way it moves for increasing input.
+
+    Gravity and every force element act at rest (no damping); an element the
+    statics cannot take is a ModelError at ``elements.<name>``.
     """
     if grip is not None and grip not in model.points:
         raise ModelError("grip", f"unknown point '{grip}'")
     kin, r, st = _configurations(model, driver, values, kin)
     held = {d: np.full(len(r), _held_value(model, d)) for d in model.drivers if d != driver}
     wrenches, deflection, moments = applied_wrenches(kin, r.q, st.S, held | {driver: r.values})
-    effort, force, reaction, _ = _equilibrium(kin, st, wrenches)
+    passive, tension = _passive(kin, st)
+    effort, force, reaction, _ = _equilibrium(kin, st, wrenches + passive)
     point = grip if grip is not None else (GRIP if GRIP in model.points else None)
     grip_force = {}
     if point is not None:
@@ -164,7 +185,16 @@ def loads(model, driver: str, values, kin: Kinematics | None = None, grip: str |
             raise ModelError("grip", f"point '{grip}' does not move with {driver} at every sample")
         else:
             point = None
-    return LoadsResult(r, deflection, moments, effort, force, reaction, model.units.model_dump(), grip_force, point)
+    return LoadsResult(r, deflection, moments, effort, force, reaction, model.units.model_dump(), grip_force, point,
+                       tension)
+
+
+def _passive(kin: Kinematics, st: Configuration):
+    """Gravity and the force elements at rest, as wrenches, and the springs' tensions."""
+    model, cm = kin.model, kin.cm
+    check_route(model, "statics")
+    elements, _ = element_wrenches(model, cm, st)
+    return gravity_wrenches(model, mass_properties(model, cm), st) + elements, spring_tensions(model, cm, st)
 
 
 def applied_wrenches(kin: Kinematics, q, S, driver_values: dict):
@@ -177,7 +207,7 @@ def applied_wrenches(kin: Kinematics, q, S, driver_values: dict):
 
     Returns
     -------
-    wrenches : list of (body index, point index or -1, force (N, 3), torque (N, 3))
+    wrenches : list of Wrench (point None for a torque)
     deflection, moments : {surface: (N,)}
     """
     model, cm = kin.model, kin.cm
@@ -191,7 +221,7 @@ def applied_wrenches(kin: Kinematics, q, S, driver_values: dict):
         delta = sign * q[:, j]
         H = hinge_moment(model, name, delta)
         deflection[name], moments[name] = delta, H
-        wrenches.append((b, -1, np.zeros((N, 3)), (sign * H)[:, None] * S[:, j, :3]))
+        wrenches.append(Wrench(b, None, np.zeros((N, 3)), (sign * H)[:, None] * S[:, j, :3]))
     for name, ld in model.loads.items():
         F = np.zeros((N, 3)) + (np.asarray(ld.force) if ld.force is not None else 0.0)
         T = np.zeros((N, 3)) + (np.asarray(ld.torque) if ld.torque is not None else 0.0)
@@ -201,20 +231,20 @@ def applied_wrenches(kin: Kinematics, q, S, driver_values: dict):
                 F = F + v[:, None] * np.asarray(ld.per_input.force)
             if ld.per_input.torque is not None:
                 T = T + v[:, None] * np.asarray(ld.per_input.torque)
-        wrenches.append((body[ld.body], point[ld.point] if ld.point is not None else -1, F, T))
+        wrenches.append(Wrench(body[ld.body], point[ld.point] if ld.point is not None else None, F, T))
     return wrenches, deflection, moments
 
 
 def generalized_forces(cm, X, S, wrenches) -> np.ndarray:
-    """Generalized forces (N, n) of wrenches (body, point index or an (N, 3) position
-    or -1, force (N, 3), torque (N, 3)) at positions X (N, np, 3), axes S (N, n, 6)."""
+    """Generalized forces (N, n) of Wrenches (a point index, an (N, 3) position, or
+    None for a pure torque) at positions X (N, np, 3), axes S (N, n, 6)."""
     N = S.shape[0]
     Qa = np.zeros((N, cm.n))
     for b, p, F, T in wrenches:
         if b < 0:
             continue
         F, T = np.broadcast_to(F, (N, 3)), np.broadcast_to(T, (N, 3))
-        if not (isinstance(p, int) and p < 0):
+        if p is not None:
             at = X[:, p] if isinstance(p, (int, np.integer)) else p
             col = (np.cross(S[:, :, :3], at[:, None, :]) + S[:, :, 3:]) * cm.ancestors[b][None, :, None]
             Qa += np.einsum("Nni,Ni->Nn", col, F)
@@ -237,6 +267,7 @@ class PilotResult(ColumnTable):
     grip_force : (N, 3) force at the grip, model force unit, global
     lock : (N,) torque (revolute) or force (prismatic) the locked coordinate holds
     force : {rod: (N,)} tension positive; reaction : {body: (N, 6)}
+    element_force : {spring: (N,)} tension positive
     pilot_force : the magnitude applied, model force unit (a preset converted from
         lbf; negative when given negative, pushing against the grip's motion)
     preset : the preset name, or None
@@ -251,12 +282,13 @@ class PilotResult(ColumnTable):
     units: dict
     pilot_force: float | None = None
     preset: str | None = None
+    element_force: dict = field(default_factory=dict)
 
     def columns(self) -> dict[str, np.ndarray]:
         cols = [("input", "the input column", self.kinematics.values)]
         cols += [(f"grip_force.{a}", "the grip force", self.grip_force[:, i]) for i, a in enumerate("xyz")]
         cols.append((f"lock:{self.locked}", f"lock {self.locked}", self.lock))
-        return _columns(cols + _force_columns(self.force, self.reaction))
+        return _columns(cols + _force_columns(self.force, self.reaction, self.element_force))
 
 
 def pilot_case(model, driver: str, values, grip: str, force, lock: str, kin: Kinematics | None = None) -> PilotResult:
@@ -270,6 +302,9 @@ def pilot_case(model, driver: str, values, grip: str, force, lock: str, kin: Kin
         motion for increasing input (negative pushes the other way); or a preset
         name of PILOT_FORCES (lbf, converted); or a global 3-vector
     lock : the body whose tree-joint coordinate is held (a surface horn, a stop)
+
+    Gravity and the force elements act as in :func:`loads`; the surfaces' hinge
+    moments and the model's loads do not (the case is the pilot's force alone).
     """
     preset = None
     if isinstance(force, str):
@@ -297,39 +332,27 @@ def pilot_case(model, driver: str, values, grip: str, force, lock: str, kin: Kin
     else:
         F = np.broadcast_to(f, (len(r), 3)).astype(float)
     j = cm.coordinates.index(lock)
+    passive, tension = _passive(kin, st)
     try:
-        _, rods, reaction, held = _equilibrium(kin, st, [(cm.point_body[p], p, F, np.zeros_like(F))], (driver, j))
+        _, rods, reaction, held = _equilibrium(kin, st, [Wrench(int(cm.point_body[p]), p, F, np.zeros_like(F))]
+                                               + passive, (driver, j))
     except ModelError:
         raise ModelError("lock", f"locking '{lock}' does not hold the grip: the linkage can still move "
                          "(or sits at a dead centre)") from None
     magnitude = float(f) if f.ndim == 0 else float(np.linalg.norm(f))
-    return PilotResult(r, lock, F, held, rods, reaction, model.units.model_dump(), magnitude, preset)
-
-
-@dataclass(frozen=True, eq=False)
-class _State:
-    """Configurations of a sweep in kernel units, with what the statics needs of them."""
-
-    Q: np.ndarray
-    R: np.ndarray
-    t: np.ndarray
-    S: np.ndarray
-    X: np.ndarray
+    return PilotResult(r, lock, F, held, rods, reaction, model.units.model_dump(), magnitude, preset, tension)
 
 
 def _configurations(model, driver, values, kin):
+    """Kinematics, the sweep's result and its Configuration (kernel units, at rest)."""
     kin = Kinematics(model) if kin is None else kin
     r = kin.sweep(model.check_driver(driver), values)
     cm = kin.cm
-    Q = r.q * np.where(cm.is_angle, model.angle_scale(), 1.0)
-    R, t, S = fr = cm.frames(Q)
-    X = cm.positions(Q, fr)
-    return kin, r, _State(Q, R, t, S, X)
+    return kin, r, configuration(cm, r.q * np.where(cm.is_angle, model.angle_scale(), 1.0))
 
 
-def _equilibrium(kin: Kinematics, st: _State, wrenches, lock: tuple | None = None):
-    """Multipliers and what follows from them, for applied wrenches
-    (body, point or -1, force (N, 3), torque (N, 3)).
+def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | None = None):
+    """Multipliers and what follows from them, for applied Wrenches.
 
     lock : (driver, coordinate) -- release that coordinate driver and hold
         the coordinate instead (a locked surface or a stop); its holding
@@ -337,7 +360,7 @@ def _equilibrium(kin: Kinematics, st: _State, wrenches, lock: tuple | None = Non
     """
     cm, model = kin.cm, kin.model
     rows = list(kin.newton.rows)
-    Q, R, t, S, X = st.Q, st.R, st.t, st.S, st.X
+    Q, R, t, S, X = st.q, st.R, st.t, st.S, st.X
     N, nb = Q.shape[0], len(cm.body_names)
     Qa = generalized_forces(cm, X, S, wrenches)
 
@@ -377,29 +400,30 @@ def _equilibrium(kin: Kinematics, st: _State, wrenches, lock: tuple | None = Non
     for k in range(len(cm.rod_names)):
         Fp = (full[:, cm.rod_row[k]] / cm.rod_nominal[k])[:, None] * d[:, k]
         p, q = cm.rod_points[k]
-        cwrench += [(cm.point_body[p], p, Fp, 0.0), (cm.point_body[q], q, -Fp, 0.0)]
+        cwrench += [Wrench(cm.point_body[p], p, Fp, 0.0), Wrench(cm.point_body[q], q, -Fp, 0.0)]
     for (p, q), row in zip(cm.sph_points, cm.sph_row):
         Fp = full[:, row:row + 3]
-        cwrench += [(cm.point_body[p], p, Fp, 0.0), (cm.point_body[q], q, -Fp, 0.0)]
+        cwrench += [Wrench(cm.point_body[p], p, Fp, 0.0), Wrench(cm.point_body[q], q, -Fp, 0.0)]
     if len(cm.rev_row):
         a, e1, e2 = cm._rev_vectors(R)
         for v, ((p, q), row) in enumerate(zip(cm.rev_points, cm.rev_row)):
             Ti = sum(cm.size * full[:, row + k, None] * np.cross(a[:, v], e[:, v]) for k, e in enumerate((e1, e2)))
-            cwrench += [(cm.point_body[p], -1, 0.0, Ti), (cm.point_body[q], -1, 0.0, -Ti)]
+            cwrench += [Wrench(cm.point_body[p], None, 0.0, Ti), Wrench(cm.point_body[q], None, 0.0, -Ti)]
     for k, name in enumerate(cm.driver_names):
         j = cm.driver_coord[k]
         if j >= 0:
             b = int(np.flatnonzero(cm.body_coord == j)[0])
             e = (cm.driver_weight[k] * full[:, cm.driver_row[k]])[:, None]
             if cm.is_angle[j]:     # a torque about the joint axis
-                cwrench.append((b, -1, 0.0, e * S[:, j, :3]))
+                cwrench.append(Wrench(b, None, 0.0, e * S[:, j, :3]))
             else:                  # a force along the slide, through the joint origin
-                cwrench.append((b, -1, e * S[:, j, 3:], 0.0))
+                cwrench.append(Wrench(b, None, e * S[:, j, 3:], 0.0))
     if held is not None:           # the lock acts on its coordinate as a driver would
         j = held[2]
         b = int(np.flatnonzero(cm.body_coord == j)[0])
         e = lock_effort[:, None]
-        cwrench.append((b, -1, 0.0, e * S[:, j, :3]) if cm.is_angle[j] else (b, -1, e * S[:, j, 3:], 0.0))
+        cwrench.append(Wrench(b, None, 0.0, e * S[:, j, :3]) if cm.is_angle[j] else
+                       Wrench(b, None, e * S[:, j, 3:], 0.0))
 
     # reactions from the equilibrium of each body with what hangs on it
     inside = np.zeros((nb + 1, nb), dtype=bool)        # inside[c, b]: body c is in the subtree of b
@@ -416,8 +440,10 @@ def _equilibrium(kin: Kinematics, st: _State, wrenches, lock: tuple | None = Non
             if c < 0 or not inside[c, b]:
                 continue
             F = np.broadcast_to(F, (N, 3))
-            if isinstance(p, (int, np.integer)):
-                at = X[:, p] if p >= 0 else origin[:, b]
+            if p is None:            # a torque, or a force through the joint origin
+                at = origin[:, b]
+            elif isinstance(p, (int, np.integer)):
+                at = X[:, p]
             else:                    # an explicit (N, 3) position, e.g. a centre of mass
                 at = p
             Fs = Fs + F

@@ -1,0 +1,342 @@
+"""Force elements and gravity: the wrenches they apply at a configuration, their
+potential and the power their dampers dissipate.
+
+One home for the physics that statics (:func:`aerolink.statics.loads`,
+:func:`aerolink.statics.pilot_case`) and the general route of dynamics
+(:class:`aerolink.dynamics.Dynamics`, :func:`aerolink.dynamics.inverse`)
+share; the compiled route (:mod:`aerolink.reduced`) packs the same laws into
+its kernel.
+
+- spring between two points: tension T = stiffness (l - free_length) +
+  damping dl/dt + preload, pulling the points together when positive;
+  potential 1/2 stiffness (l - free_length)^2 + preload (l - design length);
+- torsion spring on a tree-joint coordinate: moment (or force, prismatic)
+  -stiffness x - damping dq/dt, with x = q - neutral less half the free play
+  each way; potential 1/2 stiffness x^2;
+- bushing between two bodies: force and moment -(K x + C dx/dt) with x the
+  deflection (u, theta) in A's axes (see :class:`aerolink.model.Bushing`);
+  potential 1/2 x^T K x;
+- gravity at each body's centre of mass (a rod's mass lumped half at each end),
+  potential measured from the design position.
+
+`KINDS` is the one table of element kinds, with the routes that take each;
+every analysis calls :func:`check_route`, so a kind a route cannot take is
+refused (one line naming the element and the route), never dropped.
+
+Units: kernel units (rad, model length) for coordinates, the model's force
+unit for forces, force x model length for moments and energies.  Arrays carry
+a leading batch dimension N.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .errors import ModelError, SolveError
+from .units import FORCE_UNITS, LENGTH_UNITS, MASS_UNITS
+
+ROUTES = ("statics", "inverse", "general", "compiled")
+"""The analyses that apply force elements: statics (loads, pilot case), inverse
+dynamics, and forward dynamics / modes by the general or the compiled route."""
+
+
+class Wrench(NamedTuple):
+    """A force and a torque on one body.
+
+    body : body index (CompiledModel.body_names), -1 for the ground (carries nothing)
+    point : where the force acts: a point index (CompiledModel.point_names), an
+        (N, 3) position, or None for a pure torque (a force then acts at the
+        body's joint origin in reactions and is not allowed in generalized forces
+        unless zero)
+    force, torque : (N, 3) global, force unit and force x length (or broadcastable)
+    """
+
+    body: int
+    point: int | np.ndarray | None
+    force: np.ndarray | float
+    torque: np.ndarray | float
+
+
+@dataclass(frozen=True, eq=False)
+class Configuration:
+    """What the force laws read of N configurations, kernel units.
+
+    q, qd : (N, n); R : (N, nb + 1, 3, 3) and t : (N, nb + 1, 3) body frames
+    (index -1 the ground); S : (N, n, 6) joint axes; X, vel : (N, np, 3) point
+    positions and velocities; V : (N, nb + 1, 6) body twists.
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    R: np.ndarray
+    t: np.ndarray
+    S: np.ndarray
+    X: np.ndarray
+    vel: np.ndarray
+    V: np.ndarray
+
+
+def configuration(cm, q, qd=None) -> Configuration:
+    """The Configuration of coordinates q (N, n) and rates qd (N, n; default at rest)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    qd = np.zeros_like(q) if qd is None else np.atleast_2d(np.asarray(qd, dtype=float))
+    R, t, S = fr = cm.frames(q)
+    X = cm.positions(q, fr)
+    V, _ = cm.twists(S, qd)
+    vel, _ = cm.point_motion(X, V, np.zeros_like(V))
+    return Configuration(q, qd, R, t, S, X, vel, V)
+
+
+# ---- wrench helpers -------------------------------------------------------------------
+
+def pair(cm, conf: Configuration, p: int, r: int, T) -> list:
+    """Wrenches of a tension T (N,) between points p and r: pulls them together."""
+    d = conf.X[:, p] - conf.X[:, r]
+    n_ = d / np.linalg.norm(d, axis=1)[:, None]
+    z3 = np.zeros_like(d)
+    return [Wrench(int(cm.point_body[p]), int(p), -T[:, None] * n_, z3),
+            Wrench(int(cm.point_body[r]), int(r), T[:, None] * n_, z3)]
+
+
+def joint(cm, conf: Configuration, j: int, tau) -> list:
+    """Wrenches of a torque (revolute) or force (prismatic) tau (N,) on coordinate j:
+    on the body, and reversed on its parent."""
+    S = conf.S
+    z3 = np.zeros((S.shape[0], 3))
+    b = int(np.flatnonzero(cm.body_coord == j)[0])
+    parent = int(cm.body_parent[b])
+    if cm.is_angle[j]:
+        w = tau[:, None] * S[:, j, :3]
+        return [Wrench(b, None, z3, w), Wrench(parent, None, z3, -w)]
+    f = tau[:, None] * S[:, j, 3:]        # equal and opposite at one place (the global origin)
+    return [Wrench(b, z3, f, z3), Wrench(parent, z3, -f, z3)]
+
+
+# ---- the kinds ------------------------------------------------------------------------
+
+def _points(cm, el):
+    point = {p: i for i, p in enumerate(cm.point_names)}
+    return point[el.between[0]], point[el.between[1]]
+
+
+def spring_state(model, cm, name, el, conf: Configuration):
+    """Length l (N,), its rate (N,) and free length of a spring; SolveError where its
+    points coincide (no line of action)."""
+    p, r = _points(cm, el)
+    d = conf.X[:, p] - conf.X[:, r]
+    L = np.linalg.norm(d, axis=1)
+    if np.any(L <= 1e-12 * model.size()):
+        raise SolveError(f"elements.{name}: the spring's points {el.between[0]} and {el.between[1]} coincide "
+                         "at a sample, so its force has no line of action", name)
+    Ld = np.einsum("Ni,Ni->N", d, conf.vel[:, p] - conf.vel[:, r]) / L
+    L0 = el.free_length if el.free_length is not None else model.design_distance(*el.between)
+    return L, Ld, L0
+
+
+def spring_tension(model, cm, name, el, conf: Configuration) -> np.ndarray:
+    """Tension (N,) of a spring, force unit, tension positive."""
+    L, Ld, L0 = spring_state(model, cm, name, el, conf)
+    return el.stiffness * (L - L0) + el.damping * Ld + el.preload
+
+
+def _spring(model, cm, name, el, conf):
+    _, Ld, _ = spring_state(model, cm, name, el, conf)
+    p, r = _points(cm, el)
+    return pair(cm, conf, p, r, spring_tension(model, cm, name, el, conf)), el.damping * Ld * Ld
+
+
+def _spring_energy(model, cm, name, el, conf):
+    L, _, L0 = spring_state(model, cm, name, el, conf)
+    return 0.5 * el.stiffness * (L - L0) ** 2 + el.preload * (L - model.design_distance(*el.between))
+
+
+def torsion_deflection(model, cm, el, q) -> np.ndarray:
+    """x (N,) of a torsion spring, kernel units: q - neutral less half the free play each way."""
+    j = cm.coordinates.index(el.coordinate)
+    s = model.angle_scale() if cm.is_angle[j] else 1.0
+    x = q[:, j] - el.neutral * s
+    return np.sign(x) * np.maximum(np.abs(x) - 0.5 * el.free_play * s, 0.0)
+
+
+def _torsion(model, cm, name, el, conf):
+    j = cm.coordinates.index(el.coordinate)
+    x = torsion_deflection(model, cm, el, conf.q)
+    qd = conf.qd[:, j]
+    return joint(cm, conf, j, -el.stiffness * x - el.damping * qd), el.damping * qd ** 2
+
+
+def _torsion_energy(model, cm, name, el, conf):
+    return 0.5 * el.stiffness * torsion_deflection(model, cm, el, conf.q) ** 2
+
+
+def _jl_inv(th):
+    """Inverse of the left Jacobian of SO(3) at rotation vectors th (N, 3): (N, 3, 3),
+    d theta = J^-1 d phi for a small rotation d phi applied on the left."""
+    a = np.linalg.norm(th, axis=1)
+    K = np.zeros((len(th), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -th[:, 2], th[:, 1], -th[:, 0]
+    K -= np.transpose(K, (0, 2, 1))
+    small = a < 1e-4
+    safe = np.where(small, 1.0, a)
+    c = np.where(small, 1.0 / 12.0 + a * a / 720.0,
+                 1.0 / safe ** 2 - (1.0 + np.cos(safe)) / (2.0 * safe * np.sin(safe)))
+    return np.eye(3) - 0.5 * K + c[:, None, None] * K @ K
+
+
+def bushing_state(cm, model, el, R, t, V):
+    """A bushing's state at N configurations: body indices (A, B; -1 for the ground),
+    B's point (N, 3), deflection x = (u, theta) (N, 6) and its rate (N, 6) in A's
+    axes, A's rotation (N, 3, 3) and J_l^-1(theta) (N, 3, 3)."""
+    from scipy.spatial.transform import Rotation
+
+    N = R.shape[0]
+    index = {b: i for i, b in enumerate(cm.body_names)} | {model.ground: -1}
+    ia, ib = index[el.bodies[0]], index[el.bodies[1]]
+
+    def frame(i):
+        if i < 0:
+            return np.broadcast_to(np.eye(3), (N, 3, 3)), np.zeros((N, 3)), np.zeros((N, 3)), np.zeros((N, 3))
+        return R[:, i], t[:, i], V[:, i, :3], V[:, i, 3:]
+
+    (Ra, ta, wa, va), (Rb, tb, wb, vb) = frame(ia), frame(ib)
+    P = np.asarray(el.at, dtype=float)
+    xa, xb = Ra @ P + ta, Rb @ P + tb
+    u = np.einsum("Nji,Nj->Ni", Ra, xb - xa)
+    th = Rotation.from_matrix(np.einsum("Nji,Njk->Nik", Ra, Rb)).as_rotvec()
+    Jinv = _jl_inv(th)
+    ud = np.einsum("Nji,Nj->Ni", Ra, (vb + np.cross(wb, xb)) - (va + np.cross(wa, xb)))
+    thd = np.einsum("Nij,Nkj,Nk->Ni", Jinv, Ra, wb - wa)
+    return ia, ib, xb, np.hstack([u, th]), np.hstack([ud, thd]), Ra, Jinv
+
+
+def _bushing(model, cm, name, el, conf):
+    ia, ib, xb, x, xd, Ra, Jinv = bushing_state(cm, model, el, conf.R, conf.t, conf.V)
+    C = np.asarray(el.damping)
+    f = x @ np.asarray(el.stiffness).T + xd @ C.T
+    F = np.einsum("Nij,Nj->Ni", Ra, f[:, :3])
+    M = np.einsum("Nij,Nkj,Nk->Ni", Ra, Jinv, f[:, 3:])
+    return [Wrench(ib, xb, -F, -M), Wrench(ia, xb, F, M)], np.einsum("Ni,ij,Nj->N", xd, C, xd)
+
+
+def _bushing_energy(model, cm, name, el, conf):
+    x = bushing_state(cm, model, el, conf.R, conf.t, np.zeros_like(conf.V))[3]
+    return 0.5 * np.einsum("Ni,ij,Nj->N", x, np.asarray(el.stiffness), x)
+
+
+@dataclass(frozen=True)
+class Kind:
+    """One kind of force element: its wrenches and dissipated power
+    ``wrenches(model, cm, name, el, conf) -> (list of Wrench, (N,))``, its potential
+    ``energy(model, cm, name, el, conf) -> (N,)``, and the routes that take it."""
+
+    wrenches: object
+    energy: object
+    routes: frozenset = frozenset(ROUTES)
+
+
+KINDS = {
+    "spring": Kind(_spring, _spring_energy),
+    "torsion_spring": Kind(_torsion, _torsion_energy),
+    "bushing": Kind(_bushing, _bushing_energy),
+}
+"""The element kinds (``type`` of an ``elements:`` entry): the only list of them."""
+
+
+def check_route(model, route: str) -> None:
+    """ModelError at ``elements.<name>`` for the first element the route cannot take."""
+    for name, el in model.elements.items():
+        kind = KINDS.get(el.type)
+        if kind is None or route not in kind.routes:
+            raise ModelError(f"elements.{name}", f"a {el.type} is not supported by the {route} route")
+
+
+def element_wrenches(model, cm, conf: Configuration):
+    """Every element's wrenches at N configurations, and the total damping power (N,)."""
+    out, power = [], np.zeros(conf.q.shape[0])
+    for name, el in model.elements.items():
+        w, p = KINDS[el.type].wrenches(model, cm, name, el, conf)
+        out += w
+        power = power + p
+    return out, power
+
+
+def element_potential(model, cm, conf: Configuration) -> np.ndarray:
+    """Sum of the elements' potentials (N,), force x length."""
+    E = np.zeros(conf.q.shape[0])
+    for name, el in model.elements.items():
+        E = E + KINDS[el.type].energy(model, cm, name, el, conf)
+    return E
+
+
+def spring_tensions(model, cm, conf: Configuration) -> dict:
+    """{spring: (N,)} tension positive, force unit (dampers included at the rates)."""
+    return {name: spring_tension(model, cm, name, el, conf)
+            for name, el in model.elements.items() if el.type == "spring"}
+
+
+# ---- gravity --------------------------------------------------------------------------
+
+def inertia_unit(model) -> float:
+    """Mass x length / s^2 in the model's units, in its force unit."""
+    u = model.units
+    return MASS_UNITS[u.mass] * LENGTH_UNITS[u.length] / FORCE_UNITS[u.force]
+
+
+def gravity_vector(model) -> np.ndarray:
+    """The model's gravity (3,), model length per s^2 (zero without one)."""
+    return np.zeros(3) if model.gravity is None else np.asarray(model.gravity, dtype=float)
+
+
+def mass_properties(model, cm) -> list:
+    """(body index, mass, centre of mass, inertia about it (3, 3)) of every body with
+    mass, a rod's mass lumped half at each end (parallel-axis theorem)."""
+    index = {b: i for i, b in enumerate(cm.body_names)}
+    props = {}
+    for name, b in model.bodies.items():
+        if b.mass is not None:
+            I = np.zeros((3, 3)) if b.inertia is None else np.array(
+                [[b.inertia[0], b.inertia[3], b.inertia[4]], [b.inertia[3], b.inertia[1], b.inertia[5]],
+                 [b.inertia[4], b.inertia[5], b.inertia[2]]])
+            props[name] = (b.mass, np.asarray(b.com, dtype=float), I)
+    for rod in model.constraints.values():
+        if rod.type != "rod" or rod.mass is None:
+            continue
+        for p in rod.between:
+            body = model.points[p].body
+            if body == model.ground:
+                continue
+            x = np.asarray(model.points[p].at, dtype=float)
+            m0, c0, I0 = props.get(body, (0.0, x, np.zeros((3, 3))))
+            mp = 0.5 * rod.mass
+            m = m0 + mp
+            c = (m0 * c0 + mp * x) / m
+
+            def shift(mass, r):
+                return mass * (r @ r * np.eye(3) - np.outer(r, r))
+
+            props[body] = (m, c, I0 + shift(m0, c0 - c) + shift(mp, x - c))
+    return [(index[b], m, c, I) for b, (m, c, I) in props.items()]
+
+
+def centres_of_mass(bodies, conf: Configuration) -> list:
+    """(N, 3) centre of mass of each entry of `bodies` (mass_properties)."""
+    return [np.einsum("Nij,j->Ni", conf.R[:, b], c) + conf.t[:, b] for b, _, c, _ in bodies]
+
+
+def gravity_wrenches(model, bodies, conf: Configuration) -> list:
+    """Weight of each body with mass at its centre of mass, force unit."""
+    g = inertia_unit(model) * gravity_vector(model)
+    N = conf.q.shape[0]
+    return [Wrench(b, x, np.broadcast_to(m * g, (N, 3)), np.zeros((N, 3)))
+            for (b, m, _, _), x in zip(bodies, centres_of_mass(bodies, conf))]
+
+
+def gravity_potential(model, bodies, conf: Configuration) -> np.ndarray:
+    """Gravity's potential (N,), force x length, from the design position."""
+    g = inertia_unit(model) * gravity_vector(model)
+    E = np.zeros(conf.q.shape[0])
+    for (_, m, c, _), x in zip(bodies, centres_of_mass(bodies, conf)):
+        E = E - m * (x - c) @ g
+    return E
