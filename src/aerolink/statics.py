@@ -39,7 +39,7 @@ from .elements import (
     mass_properties,
     spring_tensions,
 )
-from .errors import ModelError
+from .errors import ModelError, SolveError
 from .kinematics import Kinematics, KinematicsResult, real_array, unique_columns
 from .tables import ColumnTable
 from .units import FORCE_UNITS
@@ -345,10 +345,47 @@ def pilot_case(model, driver: str, values, grip: str, force, lock: str, kin: Kin
 
 def _configurations(model, driver, values, kin):
     """Kinematics, the sweep's result and its Configuration (kernel units, at rest)."""
-    kin = Kinematics(model) if kin is None else kin
+    kin = _kinematics(model) if kin is None else kin
     r = kin.sweep(model.check_driver(driver), values)
     cm = kin.cm
     return kin, r, configuration(cm, r.q * np.where(cm.is_angle, model.angle_scale(), 1.0))
+
+
+def _kinematics(model) -> Kinematics:
+    """Kinematics(model); where it fails because a spring or bushing stands in for a rod
+    or joint (a coordinate no driver fixes), a ModelError naming that element."""
+    try:
+        return Kinematics(model)
+    except SolveError:
+        name, free = _freeing_element(model)
+        if name is None:
+            raise
+        el = model.elements[name]
+        raise ModelError(f"elements.{name}", f"the statics route cannot take a {el.type} that leaves "
+                         f"{', '.join(free)} free (no driver or rod fixes it): statics positions the linkage by its "
+                         "drivers alone; drive that coordinate, keep a rod beside the element, or use dynamics") from None
+
+
+def _freeing_element(model):
+    """(name, free coordinates) of a spring or bushing that opens a loop, preferring one
+    that touches a free coordinate's body; (None, ()) when no element is to blame."""
+    from .dynamics import free_coordinates  # dynamics builds on statics
+
+    compliant = [n for n, el in model.elements.items() if el.type in ("spring", "bushing")]
+    if not compliant:
+        return None, ()
+    try:
+        free = free_coordinates(model)[1]
+    except (ModelError, SolveError):
+        return None, ()
+    if not free:
+        return None, ()
+
+    def bodies(el):
+        return set(el.bodies) if el.type == "bushing" else {model.points[p].body for p in el.between}
+
+    touching = [n for n in compliant if bodies(model.elements[n]) & set(free)]
+    return (touching or compliant)[0], free
 
 
 def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | None = None):
