@@ -7,6 +7,8 @@
 - Energy balance with damping: kinetic + potential + dissipated constant.
 - Inverse against forward: the efforts from inverse dynamics, fed back as a
   force law, reproduce the prescribed motion.
+- Inverse dynamics with dampers: a torsion spring-damper and a preloaded
+  spring-damper on a massless arm in closed form (tension and effort).
 """
 from pathlib import Path
 
@@ -461,3 +463,34 @@ def test_a_massless_crank_stalls_where_the_rocker_turns_back(route):
     ob = coupler - 0.6
     q = np.arccos((ob ** 2 + 2.0 ** 2 - rocker ** 2) / (2 * ob * 2.0)) + np.pi / 2
     assert np.isclose(float(re.search(r"drive = ([-+.\de]+)", str(e.value)).group(1)), q, atol=2e-5)
+
+
+def test_inverse_dampers_at_the_motion_rates_closed_form():
+    """A massless arm turned by q(t) = A sin(2 pi f t) about z: a torsion spring-damper on it
+    (k q + c qd) and a preloaded spring-damper from its pin P = r (cos q, sin q, 0) to the
+    ground point G, tension T = k_s (l - l0) + c_s dl/dt + P0 with dl/dt = (P - G) . dP/dq qd / l.
+    By virtual power (no mass) the driver's effort balances both: E = k q + c qd + T dl/dq."""
+    A, f, r, G = 10.0, 1.5, 100.0, np.array([40.0, 250.0, 0.0])
+    k, c, ks, cs, P0, l0 = 800.0, 35.0, 0.9, 0.02, 6.0, 180.0
+    b = al.ModelBuilder("arm")
+    b.add_revolute("arm", [0, 0, 0], [0, 0, 1])
+    b.add_point("P", "arm", [r, 0, 0])
+    b.add_point("G", "ground", G.tolist())
+    b.add_driver("turn", {"type": "sine", "amplitude": A, "frequency": f}, coordinate="arm")
+    d = b._d
+    d["elements"] = {"hinge": {"type": "torsion_spring", "coordinate": "arm", "stiffness": k, "damping": c},
+                     "cord": {"type": "spring", "between": ["P", "G"], "stiffness": ks, "damping": cs,
+                              "free_length": l0, "preload": P0}}
+    t = np.linspace(0.0, 1.0, 23)
+    res = inverse(al.model_from_dict(d), t)
+    w = 2 * np.pi * f
+    q, qd = np.deg2rad(A) * np.sin(w * t), np.deg2rad(A) * w * np.cos(w * t)       # rad, rad/s
+    P = r * np.stack([np.cos(q), np.sin(q), 0 * q], axis=1)
+    dP = r * np.stack([-np.sin(q), np.cos(q), 0 * q], axis=1)                        # dP/dq
+    l = np.linalg.norm(P - G, axis=1)
+    dl = np.einsum("ni,ni->n", P - G, dP) / l                                        # dl/dq
+    T = ks * (l - l0) + cs * dl * qd + P0
+    np.testing.assert_allclose(res.element_force["cord"], T, rtol=1e-10)
+    np.testing.assert_allclose(res.columns()["force:cord"], T, rtol=1e-10)
+    E = k * q + c * qd + T * dl          # the driver holds the spring moment and the cord's pull
+    np.testing.assert_allclose(res.effort["turn"], E, rtol=1e-9, atol=1e-9 * np.abs(E).max())

@@ -7,8 +7,10 @@ with J_c, J_w the Jacobians of the centre-of-mass velocity and angular
 velocity in the joint coordinates.
 
 - Inverse dynamics: along the drivers' motion, d'Alembert's inertia wrenches
-  and gravity join the hinge moments and loads, and the statics of
-  :mod:`aerolink.statics` gives the efforts, rod forces and joint reactions.
+  join what the statics applies (hinge moments, loads, gravity and the force
+  elements of :mod:`aerolink.elements`, dampers now at the motion's rates), and
+  the statics of :mod:`aerolink.statics` gives the efforts, rod forces, spring
+  forces and joint reactions; at rest they are those of ``aerolink loads``.
 - Forward dynamics: the drivers are released (a driver with a ``force`` law
   applies it); their coordinates (or rod extensions) are the independent
   coordinates z.  The kinematics solves every other coordinate from z, so

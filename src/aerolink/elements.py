@@ -47,9 +47,9 @@ class Wrench(NamedTuple):
 
     body : body index (CompiledModel.body_names), -1 for the ground (carries nothing)
     point : where the force acts: a point index (CompiledModel.point_names), an
-        (N, 3) position, or None for a pure torque (a force then acts at the
-        body's joint origin in reactions and is not allowed in generalized forces
-        unless zero)
+        (N, 3) position, or None for a torque (the statics' constraint wrenches
+        also use None for a force through the body's joint origin, which only the
+        reactions read; generalized forces take the torque of such a wrench alone)
     force, torque : (N, 3) global, force unit and force x length (or broadcastable)
     """
 
@@ -117,8 +117,7 @@ def joint(cm, conf: Configuration, j: int, tau) -> list:
 # ---- the kinds ------------------------------------------------------------------------
 
 def _points(cm, el):
-    point = {p: i for i, p in enumerate(cm.point_names)}
-    return point[el.between[0]], point[el.between[1]]
+    return cm.point_names.index(el.between[0]), cm.point_names.index(el.between[1])
 
 
 def spring_state(model, cm, name, el, conf: Configuration):
@@ -142,9 +141,9 @@ def spring_tension(model, cm, name, el, conf: Configuration) -> np.ndarray:
 
 
 def _spring(model, cm, name, el, conf):
-    _, Ld, _ = spring_state(model, cm, name, el, conf)
+    L, Ld, L0 = spring_state(model, cm, name, el, conf)
     p, r = _points(cm, el)
-    return pair(cm, conf, p, r, spring_tension(model, cm, name, el, conf)), el.damping * Ld * Ld
+    return pair(cm, conf, p, r, el.stiffness * (L - L0) + el.damping * Ld + el.preload), el.damping * Ld * Ld
 
 
 def _spring_energy(model, cm, name, el, conf):
