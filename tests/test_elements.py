@@ -264,3 +264,28 @@ def test_a_spring_whose_points_meet_is_a_solve_error():
     d["elements"] = {"slack": {"type": "spring", "between": ["S1", "G1"], "stiffness": 1.0, "free_length": 10.0}}
     with pytest.raises(SolveError, match=r"^elements\.slack: the spring's points S1 and G1 coincide"):
         loads(model_from_dict(d), "roll_input", [0.0])
+
+
+def test_cli_loads_with_springs_and_a_refused_bushing(tmp_path, capsys):
+    """``aerolink loads`` writes the springs' force columns; a bushing in place of a rod
+    exits 2 with one line naming it."""
+    from aerolink.cli import main
+
+    good = tmp_path / "springs.yaml"
+    good.write_text(aerolink.dumps(model_from_dict(seed_with_elements())))
+    out = tmp_path / "loads.csv"
+    assert main(["loads", str(good), "--driver", "roll_input", "--from", "-5", "--to", "5", "--steps", "3",
+                 "-o", str(out)]) == 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert {f"force:{s}" for s in SPRINGS} <= set(header)
+    capsys.readouterr()
+    d = aerolink.load(SEED).to_dict()
+    del d["constraints"]["CD"]
+    d["elements"] = {"mount": {"type": "bushing", "bodies": ["bellcrank_r", "aileron_r"], "at": [600, 2580, -80],
+                               "stiffness": [100, 100, 100, 1e4, 1e4, 1e4]}}
+    bad = tmp_path / "bushing.yaml"
+    bad.write_text(aerolink.dumps(model_from_dict(d)))
+    assert main(["loads", str(bad), "--driver", "roll_input", "--from", "0", "--to", "5", "--steps", "2",
+                 "-o", str(tmp_path / "bad.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "elements.mount" in err[0] and "statics route" in err[0]
