@@ -4,9 +4,11 @@ At each configuration of a sweep, the applied loads (hinge moments of the
 surfaces, the model's `loads`, gravity at each body's centre of mass and the
 force elements at rest: springs with their preload, torsion springs with
 their free play, bushings; see :mod:`aerolink.elements`) give generalized
-forces ``Qa`` in the joint coordinates; equilibrium with the constraints is ``Qa + Phi_q^T mu = 0``
-(Lagrange multipliers ``mu``, one per kept equation: closures, actuators,
-drivers).  From the multipliers:
+forces ``Qa`` in the joint coordinates; equilibrium with the constraints is
+``Qa + Phi_q^T mu = 0`` (Lagrange multipliers ``mu``, one per kept equation:
+closures, actuators, drivers).  A spring or bushing that stands in for a rod
+(a coordinate no driver fixes) is refused: statics positions the linkage by
+its drivers alone.  From the multipliers:
 
 - a coordinate driver's effort: the torque (revolute) or force (prismatic) it
   applies to its coordinate, positive in the direction of increasing value;
