@@ -403,3 +403,22 @@ def test_mean_and_spread_against_an_independent_monte_carlo():
     se = y.std(ddof=1) / np.sqrt(len(y))
     assert abs(s["mean"] - y.mean()) < 4 * np.hypot(se, s["std"] / np.sqrt(4000))
     assert abs(s["std"] / y.std(ddof=1) - 1.0) < 4 * np.sqrt(0.5 / len(y))     # se of a std estimate
+
+
+def test_spring_force_response_is_the_tension_by_hand():
+    """max(force:trim) of a sample, a spring from the stick's grip to a structure point,
+    equals max over the travel of k (|grip - anchor| - l0) + preload, the grip's path
+    taken from the Newton solution of that sample's own model."""
+    d = al.load(SEED).to_dict()
+    d["points"]["anchor"] = {"body": "wing", "at": [-300.0, 0.0, 200.0]}
+    k, l0, pre = 2.5, 250.0, 40.0
+    d["elements"] = {"trim": {"type": "spring", "between": ["grip", "anchor"], "stiffness": k, "free_length": l0,
+                              "preload": pre}}
+    m = al.model_from_dict(d)
+    study = dict(STUDY, responses=["max(force:trim)"], samples=4)
+    t = run_study(m, StudyFile.model_validate(study)).table
+    for i in range(4):
+        model, _ = variant_model(m, t, i)
+        grip = al.sweep(model, "roll_input", np.linspace(-10, 10, 21), method="newton").point("grip")
+        tension = k * (np.linalg.norm(grip - np.array([-300.0, 0.0, 200.0]), axis=1) - l0) + pre
+        assert t["max(force:trim)"][i] == pytest.approx(tension.max(), rel=1e-9)

@@ -508,6 +508,7 @@ def _responses(model, kin, study, grid) -> list:
     names = set(cm.point_names)
     rssr_on_ground = {cm.rod_names[o[3]] for o in kin.program.ops if o[0] == RSSR and cm.body_parent[o[1]] < 0}
     loads_columns = ({f"effort:{d}" for d in model.drivers} | {f"force:{r}" for r in cm.rod_names}
+                     | {f"force:{n}" for n, el in model.elements.items() if el.type == "spring"}
                      | {f"reaction:{b}.{c}" for b in model.bodies for c in ("fx", "fy", "fz", "mx", "my", "mz")}
                      | {f"{k}:{s}" for s in model.surfaces for k in ("hinge_moment", "deflection")})
     out = []
