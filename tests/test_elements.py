@@ -32,11 +32,10 @@ from aerolink.dynamics import inverse
 from aerolink.errors import ModelError, SolveError
 from aerolink.model import Element, model_from_dict
 from aerolink.statics import loads, pilot_case
+from test_statics import fd, stencil_values        # fourth-order central differences, h = 1e-3 deg
 
 SEED = Path(__file__).resolve().parents[1] / "examples" / "aileron.yaml"
 DEG = math.pi / 180.0
-H_FD = 1e-3                         # deg of stick
-STENCIL = ((-2, 1.0 / 12), (-1, -8.0 / 12), (1, 8.0 / 12), (2, -1.0 / 12))
 
 SPRINGS = {   # name: (between, stiffness N/mm, free length mm or None (design distance), preload N)
     "down_spring": (("S1", "G1"), 0.8, 150.0, 12.0),
@@ -45,14 +44,6 @@ SPRINGS = {   # name: (between, stiffness N/mm, free length mm or None (design d
 BUSHING = {"P": (0.0, 0.0, 100.0), "k": (0.0, 30.0, 45.0, 2500.0, 0.0, 0.0)}
 
 
-def stencil_values(s):
-    s = np.asarray(s, dtype=float)
-    return np.concatenate([s] + [s + k * H_FD for k, _ in STENCIL])
-
-
-def fd(a, n):
-    a = np.asarray(a)
-    return sum(w * a[(i + 1) * n:(i + 2) * n] for i, (_, w) in enumerate(STENCIL)) / H_FD
 
 
 def seed_with_elements(surfaces=False, bushing=True, torsion=True, damping=0.0) -> dict:
