@@ -451,3 +451,10 @@ def test_an_analysis_error_about_a_model_entry_carries_file_and_line(tmp_path, c
     p.write_text("\n".join(lines) + "\n")
     assert main(["dynamics", str(p), "--t-end", "0.1", "--dt", "0.05"]) == 2
     assert one_line(capsys.readouterr().err).startswith(f"aerolink: error: {p}:{at + 1}: initial.aileron_r: ")
+
+
+def test_check_does_not_load_dynamics():
+    code = ("import sys; from aerolink.cli import main; main(['check', %r]); "
+            "print('aerolink.dynamics' in sys.modules)" % str(SEED))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.stdout.split()[-1] == "False", r.stderr

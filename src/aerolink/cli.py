@@ -326,7 +326,7 @@ def _run_check(args, model, session) -> int:
     solution = closedform.describe(closedform.plan(cm, st), cm)
     free = ()
     if st.dof_with_drivers > 0 and not st.dead_centres:
-        from .dynamics import free_coordinates
+        from .structure import free_coordinates
 
         free = free_coordinates(model)[1]
     if args.json:

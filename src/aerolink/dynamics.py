@@ -54,6 +54,7 @@ from .elements import (Wrench, check_route, configuration, element_potential, el
                        gravity_vector, gravity_wrenches, inertia_unit, joint, mass_properties, pair, spring_tensions)
 from .errors import ModelError, SolveError, ToggleError
 from .kinematics import Kinematics, KinematicsResult, _rod_terms
+from .structure import free_coordinates
 from .statics import LoadsResult, applied_wrenches, generalized_forces
 from .solver import solve_linear
 from .tables import ColumnTable
@@ -737,40 +738,6 @@ def _times(times) -> np.ndarray:
     if np.any(np.diff(t) <= 0):
         raise ModelError("times", "must be strictly increasing")
     return t
-
-
-def free_coordinates(model):
-    """The model with a coordinate driver on each coordinate that neither the
-    constraints nor the drivers fix (e.g. a loop opened by a bushing or a spring in
-    place of a rod), so that forward dynamics takes it as an independent
-    coordinate; and the names of those coordinates.  Picked greedily in body
-    order by the rank of the Jacobian at the design position."""
-    from .compiled import compile_model
-    from .model import model_from_dict
-    from .structure import analyse, independent_rows, raise_dead_centre
-
-    cm = compile_model(model)
-    st = analyse(cm, model)
-    raise_dead_centre(st)        # a rank lost at a dead centre is not a freedom
-    if st.dof_with_drivers <= 0:
-        return model, ()
-    J = cm.jacobian(np.zeros((1, cm.n)))[0]
-    _, _, basis = independent_rows(J, st.kept_rows, cm.size)
-    E = np.eye(cm.n)
-    kept, _, _ = independent_rows(E, range(cm.n), 1.0, basis)
-    d = model.to_dict()
-    used = set(d["bodies"]) | {model.ground} | {n for sec in ("points", "constraints", "drivers", "surfaces",
-                                                              "loads", "elements") for n in d.get(sec, {})}
-    free = []
-    for j in kept:
-        body = cm.coordinates[j]
-        name = f"free_{body}"
-        while name in used:
-            name += "_"
-        used.add(name)
-        d.setdefault("drivers", {})[name] = {"coordinate": body, "motion": {"type": "constant", "value": 0.0}}
-        free.append(body)
-    return model_from_dict(d), tuple(free)
 
 
 def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:

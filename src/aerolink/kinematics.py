@@ -854,7 +854,7 @@ def design_check(model: Model) -> None:
     cm = compile_model(model)
     if not np.any(np.abs(cm.rod_nominal - cm.rod_design) > RESIDUAL_TOL * cm.size):
         return
-    from .dynamics import free_coordinates
+    from .structure import free_coordinates
 
     try:
         Kinematics(free_coordinates(model)[0], "newton")

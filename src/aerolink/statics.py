@@ -371,7 +371,7 @@ def _kinematics(model) -> Kinematics:
 def _freeing_element(model):
     """(name, free coordinates) of a spring or bushing that opens a loop, preferring one
     that touches a free coordinate's body; (None, ()) when no element is to blame."""
-    from .dynamics import free_coordinates  # dynamics builds on statics
+    from .structure import free_coordinates
 
     compliant = [n for n, el in model.elements.items() if el.type in ("spring", "bushing")]
     if not compliant:
