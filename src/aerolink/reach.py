@@ -114,8 +114,6 @@ class _Linear:
     """A sweep's driver, which moves linearly between its values: the path
     variable is the value itself (model units)."""
 
-    type = "linear"
-
     @staticmethod
     def ranges(u):
         u = np.asarray(u, dtype=float)
