@@ -1,4 +1,5 @@
-"""Shared pieces of the model schema: strict base class, numbers, vectors.
+"""Shared pieces of the model schema: strict base class, numbers, vectors; and the
+check of numbers given through the Python API (`real_array`, `real_number`).
 
 The error messages here are the ones a user reads after the location, e.g.
 ``bodies.stick.joint.axis: must be a non-zero 3-vector``.
@@ -10,7 +11,10 @@ import re
 import reprlib
 from typing import Annotated
 
+import numpy as np
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict
+
+from .errors import ModelError
 
 
 class Strict(BaseModel):
@@ -101,3 +105,40 @@ Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_vec3)]
 Axis = Annotated[tuple[float, float, float], BeforeValidator(_vec3), AfterValidator(_nonzero)]
 Name = Annotated[str, BeforeValidator(_name)]
 """A name, checked by `_name`; used both for the keys of the model's sections and for references."""
+
+
+# ---- numbers given through the Python API ----------------------------------------
+def real_array(values, what: str, finite: bool = True) -> np.ndarray:
+    """User numbers as a float array, or a ModelError naming `what`.
+
+    Strings, booleans, complex numbers (which a float conversion would truncate
+    silently) and anything else that is not a real number are refused; so are
+    NaN and infinities unless `finite` is False.
+    """
+    try:
+        a = np.asarray(values)
+        if a.dtype == object:
+            a = np.asarray([_real_scalar(x) for x in a.ravel()], dtype=float).reshape(a.shape)
+    except (TypeError, ValueError):
+        raise ModelError(what, f"must be real numbers, got {values!r}") from None
+    if a.dtype.kind not in "iuf":
+        kind = {"c": "complex numbers", "b": "booleans", "U": "text", "S": "text"}.get(a.dtype.kind, a.dtype)
+        raise ModelError(what, f"must be real numbers, not {kind}")
+    a = a.astype(float, copy=False)
+    if finite and not np.all(np.isfinite(a)):
+        raise ModelError(what, "must be finite numbers")
+    return a
+
+
+def _real_scalar(x) -> float:
+    if isinstance(x, (bool, np.bool_, complex, np.complexfloating, str, bytes)):
+        raise TypeError(x)
+    return float(x)
+
+
+def real_number(value, what: str) -> float:
+    """One user number as a float (see :func:`real_array`)."""
+    a = real_array(value, what)
+    if a.ndim != 0:
+        raise ModelError(what, f"must be one number, got an array of shape {a.shape}")
+    return float(a)

@@ -26,6 +26,7 @@ import numpy as np
 
 from . import reach
 from .compiled import CompiledModel, compile_model
+from ._schema import real_array, real_number
 from .errors import AssemblyError, ModelError, SolveError, ToggleError
 from .model import Model
 from .tables import ColumnTable
@@ -472,42 +473,6 @@ class _Path:
         return KinematicsResult(self.variable, np.asarray(s, dtype=float), cm.coordinates, cm.is_angle, q * conv,
                                 qd * conv, qdd * conv, cm.point_names, X, V, A, res, model.units.model_dump(),
                                 self.driver, margins)
-
-
-def real_array(values, what: str) -> np.ndarray:
-    """User numbers as a float array, or a ModelError naming `what`.
-
-    Strings, booleans, complex numbers (which a float conversion would truncate
-    silently) and anything else that is not a real number are refused; so are
-    NaN and infinities.
-    """
-    try:
-        a = np.asarray(values)
-        if a.dtype == object:
-            a = np.asarray([_real_scalar(x) for x in a.ravel()], dtype=float).reshape(a.shape)
-    except (TypeError, ValueError):
-        raise ModelError(what, f"must be real numbers, got {values!r}") from None
-    if a.dtype.kind not in "iuf":
-        kind = {"c": "complex numbers", "b": "booleans", "U": "text", "S": "text"}.get(a.dtype.kind, a.dtype)
-        raise ModelError(what, f"must be real numbers, not {kind}")
-    a = a.astype(float)
-    if not np.all(np.isfinite(a)):
-        raise ModelError(what, "must be finite numbers")
-    return a
-
-
-def _real_scalar(x) -> float:
-    if isinstance(x, (bool, np.bool_, complex, np.complexfloating, str, bytes)):
-        raise TypeError(x)
-    return float(x)
-
-
-def real_number(value, what: str) -> float:
-    """One user number as a float (see :func:`real_array`)."""
-    a = real_array(value, what)
-    if a.ndim != 0:
-        raise ModelError(what, f"must be one number, got an array of shape {a.shape}")
-    return float(a)
 
 
 def _samples(values, what: str) -> np.ndarray:

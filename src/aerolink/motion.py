@@ -23,17 +23,14 @@ from typing import Annotated, Literal, Union
 import numpy as np
 from pydantic import Field, model_validator
 
-from ._schema import Num, PosNum, Strict
+from ._schema import Num, PosNum, Strict, real_array
 from .errors import ModelError
 
 
 def _times(t) -> np.ndarray:
     """Times (s) as a float array; anything but real numbers (a complex time, which a
     float conversion would truncate, text, booleans) is a ModelError."""
-    a = np.asarray(t)
-    if a.dtype.kind not in "iuf":
-        raise ModelError("t", f"times must be real numbers, got {a.dtype} values")
-    return a.astype(float, copy=False)
+    return real_array(t, "t", finite=False)
 
 
 def _samples(t) -> np.ndarray:

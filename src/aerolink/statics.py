@@ -42,7 +42,8 @@ from .elements import (
     spring_tensions,
 )
 from .errors import ModelError, SolveError
-from .kinematics import Kinematics, KinematicsResult, real_array, unique_columns
+from ._schema import real_array
+from .kinematics import Kinematics, KinematicsResult, unique_columns
 from .tables import ColumnTable
 from .units import FORCE_UNITS
 

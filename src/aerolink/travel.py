@@ -25,7 +25,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .errors import AssemblyError, ModelError, SolveError
-from .kinematics import Kinematics, real_number
+from ._schema import real_number
+from .kinematics import Kinematics
 from .statics import surface_signs
 
 SEARCH_ANGLE = 90.0        # deg: search range of an unlimited angle driver
