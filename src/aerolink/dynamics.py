@@ -53,7 +53,8 @@ import numpy as np
 from .elements import (Wrench, check_route, configuration, element_potential, element_wrenches, gravity_potential,
                        gravity_vector, gravity_wrenches, inertia_unit, joint, mass_properties, pair, spring_tensions)
 from .errors import ModelError, SolveError, ToggleError
-from .kinematics import Kinematics, KinematicsResult, _rod_terms
+from ._schema import real_array
+from .kinematics import Kinematics, KinematicsResult, _rod_terms, _samples
 from .structure import free_coordinates
 from .statics import LoadsResult, applied_wrenches, generalized_forces
 from .solver import solve_linear
@@ -406,8 +407,8 @@ class Dynamics:
         """
         from scipy.integrate import OdeSolver, solve_ivp
 
-        times = _times(times)
-        rtol = _real(rtol, "rtol")
+        times = _samples(times, "times")
+        rtol = real_array(rtol, "rtol")
         if rtol.ndim != 0:
             raise ModelError("rtol", "must be one number")
         if not RTOL_MIN <= rtol < 1.0:
@@ -659,11 +660,11 @@ class Dynamics:
             raise ModelError("lock", "every independent coordinate is locked: nothing is left to vibrate")
         z0 = np.zeros(self.k)
         if at is not None:
-            at = _real(at, "at").ravel()
+            at = real_array(at, "at").ravel()
             if at.size != self.k:
                 raise ModelError("at", f"needs {self.k} value(s), one per independent coordinate ({', '.join(names)})")
             z0 = at * cm.driver_scale
-        h = _real(h, "h")
+        h = real_array(h, "h")
         if h.ndim != 0 or not h > 0:
             raise ModelError("h", "must be one positive number")
         h = float(h)
@@ -714,32 +715,6 @@ class Dynamics:
         return tuple(out)
 
 
-def _real(values, what: str) -> np.ndarray:
-    """values as a float array; ModelError at `what` unless they are real, finite numbers."""
-    try:
-        a = np.asarray(values)
-    except (TypeError, ValueError):     # ragged sequences
-        raise ModelError(what, "must be numbers") from None
-    if a.dtype.kind == "c":
-        raise ModelError(what, "must be real numbers, not complex")
-    if a.dtype.kind not in "iuf":
-        raise ModelError(what, f"must be numbers, got {values!r:.60}")
-    a = a.astype(float)
-    if not np.all(np.isfinite(a)):
-        raise ModelError(what, "must be finite numbers (got nan or inf)")
-    return a
-
-
-def _times(times) -> np.ndarray:
-    """Sample times (N,) s: at least one, finite, strictly increasing."""
-    t = _real(times, "times").ravel()
-    if t.size == 0:
-        raise ModelError("times", "needs at least one time")
-    if np.any(np.diff(t) <= 0):
-        raise ModelError("times", "must be strictly increasing")
-    return t
-
-
 def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:
     """Efforts, rod forces and reactions along a motion, inertia and gravity included
     (d'Alembert), with the drivers at values (N, k), model units.  The efforts are
@@ -771,7 +746,7 @@ def inverse(model, times) -> LoadsResult:
     increasing: a LoadsResult whose efforts include inertia and gravity (see the module
     docstring).  A model without mass is allowed: its motion is prescribed, so the
     efforts are the quasi-static ones (those of :func:`aerolink.statics.loads`)."""
-    times = _times(times)
+    times = _samples(times, "times")
     dyn = Dynamics(model)
     if dyn.free:
         raise ModelError("drivers", "inverse dynamics needs every freedom driven; the drivers leave "
