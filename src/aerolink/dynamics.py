@@ -1,4 +1,4 @@
-"""Dynamics in the MBS-min coordinates: inverse dynamics, forward dynamics, natural frequencies.
+"""Dynamics in the MBS-min coordinates: inverse and forward dynamics (natural frequencies: :mod:`aerolink.modes`).
 
 Mass matrix and velocity terms from the bodies' mass properties:
 ``M = sum_b m J_c^T J_c + J_w^T I J_w`` and ``h = sum_b J_c^T m a_c0 +
@@ -129,50 +129,6 @@ class DynamicsResult(ColumnTable):
         from .plotting import plot_dynamics
 
         return plot_dynamics(self, path)
-
-
-@dataclass(frozen=True, eq=False)
-class ModesResult(ColumnTable):
-    """Natural frequencies and mode shapes about a position.  Unpacks as
-    ``frequencies, shapes``.
-
-    frequencies : (m,) Hz, ascending; negative for a mode of negative stiffness.
-    shapes : (k, m), one column per mode in the independent coordinates, kernel
-        units (rad, model length), mass-normalised (``shapes.T @ Mr @ shapes = 1``).
-    normalised : (k, m), the same shapes in the coordinates' model units (deg or
-        rad, model length), each column scaled to a largest absolute value of 1;
-        in both arrays the sign is fixed so that the largest component of
-        ``normalised`` (the first of equal ones) is +1.
-    coordinates : (k,) the independent coordinates' names (driver names; a
-        coordinate left free by the drivers is ``free_<body>``).
-    units : (k,) their model units, e.g. ``("deg", "mm")``.
-    warnings : what the frequencies leave out, one line each (e.g. a torsion
-        spring inside its free play); empty when nothing is.
-    """
-
-    frequencies: np.ndarray
-    shapes: np.ndarray
-    coordinates: tuple
-    normalised: np.ndarray
-    units: tuple
-    warnings: tuple = ()
-
-    def __iter__(self):
-        return iter((self.frequencies, self.shapes))
-
-    def __len__(self) -> int:
-        return len(self.frequencies)
-
-    def columns(self) -> dict:
-        """One row per mode: ``frequency`` (Hz) and the shape's ``shape:<coordinate>``
-        (mass-normalised, kernel units)."""
-        return {"frequency": self.frequencies} | {f"shape:{c}": self.shapes[i] for i, c in enumerate(self.coordinates)}
-
-    def plot(self, path=None):
-        """The mode shapes as bars, one panel per mode (matplotlib)."""
-        from .plotting import plot_modes
-
-        return plot_modes(self, path)
 
 
 class Dynamics:
@@ -628,91 +584,11 @@ class Dynamics:
                                 cm.point_names, X, V, A, res, self.model.units.model_dump())
         return DynamicsResult(kres, kinetic, potential, Y[-2], Y[-1], lambda: _loads(self, kres, Z / cm.driver_scale))
 
-    def modes(self, at=None, h: float = 1e-6, lock=()) -> ModesResult:
-        """Natural frequencies (Hz, ascending) and mode shapes (k, m) about z = at.
+    def modes(self, at=None, h: float = 1e-6, lock=()):
+        """Natural frequencies and mode shapes about z = at: see :func:`aerolink.modes.modes`."""
+        from .modes import modes
 
-        at : (k,) the drivers' values (model units), default 0 (the design position).
-        h : central-difference step of the stiffness, kernel units (rad, model length).
-        lock : drivers (independent coordinates) held fixed, e.g. the stick, for the
-            surface's own frequency against the control-system stiffness; the others
-            are free.  A locked coordinate is zero in every shape.
-        A negative frequency marks a mode of negative stiffness (a position that is not
-        a stable equilibrium): -sqrt(|w^2|) / 2 pi.
-
-        The stiffness is the tangent one at the position: a torsion spring inside its
-        free play adds none (the frequencies hold for motions within the dead band),
-        and one at the band's edge half its own (the central difference straddles the
-        kink); either case is in the result's ``warnings``.  Raises ModelError for bad
-        arguments, a model without freedoms, or unlocked coordinates that move no mass."""
-        from scipy.linalg import eigh
-
-        cm, model = self.cm, self.model
-        names = list(cm.driver_names)
-        if self.k == 0:
-            raise ModelError("bodies", "the model has no freedom to vibrate: every coordinate is fixed by its "
-                             "joint or the constraints")
-        lock = (lock,) if isinstance(lock, str) else tuple(lock)
-        for d in lock:
-            if d not in names:
-                raise ModelError("lock", f"unknown driver '{d}' (the independent coordinates are: {', '.join(names)})")
-        free = [i for i, d in enumerate(names) if d not in lock]
-        if not free:
-            raise ModelError("lock", "every independent coordinate is locked: nothing is left to vibrate")
-        z0 = np.zeros(self.k)
-        if at is not None:
-            at = real_array(at, "at").ravel()
-            if at.size != self.k:
-                raise ModelError("at", f"needs {self.k} value(s), one per independent coordinate ({', '.join(names)})")
-            z0 = at * cm.driver_scale
-        h = real_array(h, "h")
-        if h.ndim != 0 or not h > 0:
-            raise ModelError("h", "must be one positive number")
-        h = float(h)
-        zd = np.zeros(self.k)
-        Mr, _, q0, *_ = self.equations(0.0, z0, zd, np.zeros(cm.n))
-        self.check_mass(Mr, free)
-        K = np.zeros((self.k, self.k))
-        for i in range(self.k):
-            e = np.zeros(self.k)
-            e[i] = h
-            Fp = self.equations(0.0, z0 + e, zd, q0)[1]
-            Fm = self.equations(0.0, z0 - e, zd, q0)[1]
-            K[:, i] = -(Fp - Fm) / (2 * h)
-        K = 0.5 * (K + K.T)
-        w2, sub = eigh(K[np.ix_(free, free)], Mr[np.ix_(free, free)])
-        shapes = np.zeros((self.k, len(free)))
-        shapes[free] = sub
-        normalised = shapes / cm.driver_scale[:, None]
-        for i in range(len(free)):      # largest component +1 (the first of equal ones)
-            a = np.abs(normalised[:, i])
-            top = normalised[np.argmax(a >= (1.0 - 1e-9) * a.max()), i]
-            normalised[:, i] /= top
-            shapes[:, i] *= np.sign(top)
-        freq = np.sign(w2) * np.sqrt(np.abs(w2)) / (2 * np.pi)
-        units = tuple(model.units.angle if model.driver_is_angle(d) else model.units.length for d in names)
-        return ModesResult(freq, shapes, tuple(names), normalised, units, self._free_play(q0, h))
-
-    def _free_play(self, q, h: float) -> tuple:
-        """Warnings for the torsion springs whose free play the stiffness at q (kernel
-        units) does not see: inside the dead band, or within h of its edge."""
-        cm, model = self.cm, self.model
-        out = []
-        for name, el in model.elements.items():
-            if el.type != "torsion_spring" or el.free_play == 0 or el.stiffness == 0:
-                continue
-            j = cm.coordinates.index(el.coordinate)
-            s = model.angle_scale() if cm.is_angle[j] else 1.0
-            unit = model.units.angle if cm.is_angle[j] else model.units.length
-            gap = abs(q[j] - el.neutral * s) - 0.5 * el.free_play * s
-            where = (f"{el.coordinate} = {q[j] / s:.6g} {unit}, dead band {el.neutral:g} +- {0.5 * el.free_play:g} "
-                     f"{unit}")
-            if abs(gap) <= h:
-                out.append(f"torsion spring '{name}' is at the edge of its free play ({where}): its stiffness counts "
-                           "half (the central difference straddles the edge)")
-            elif gap < 0:
-                out.append(f"torsion spring '{name}' is inside its free play ({where}): its stiffness does not count; "
-                           "the frequencies hold for motions within the dead band")
-        return tuple(out)
+        return modes(self, at, h, lock)
 
 
 def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:
