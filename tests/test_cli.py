@@ -352,7 +352,7 @@ def test_modes_text_prints_the_normalised_shapes(tmp_path, capsys):
     from scipy.linalg import eigh
 
     from aerolink import dumps
-    from test_dynamics import slider_and_disc
+    from test_modes import slider_and_disc
 
     kx, kt, kc, r, m, inertia = 30e3, 40.0, 10e3, 0.05, 2.0, 3000e-6
     K = np.array([[kx + kc, kc * r], [kc * r, kt + kc * r * r]])
