@@ -553,3 +553,26 @@ def test_rate_bound_is_the_largest_slope(law):
     bound = m.rate_bound()
     assert bound >= dense * (1 - 1e-12)
     assert bound <= dense * (1 + 1e-6) + 1e-12
+
+
+@pytest.mark.parametrize("law", [
+    {"type": "sine", "amplitude": -12.0, "frequency": 3.0, "offset": 1.0},
+    {"type": "smooth_ramp", "from": 5.0, "to": -40.0, "start": 0.2, "duration": 0.7},
+    {"type": "table", "times": [0, 0.05, 0.1, 0.2, 0.5], "values": [0, 45, 0, 10, -3]},
+    {"type": "constant", "value": 3.0},
+])
+def test_span_holds_every_value_and_monotone_agrees_with_dense_slopes(law):
+    """Over its span a law takes every value it takes on a long dense window; and
+    `monotone` says True exactly where the dense slope keeps its sign between two times."""
+    from pydantic import TypeAdapter
+
+    from aerolink.motion import Motion
+
+    m = TypeAdapter(Motion).validate_python(law)
+    lo, hi = m.ranges(np.asarray(m.span(), dtype=float))
+    f = m.evaluate(np.linspace(-3.0, 3.0, 600_001))[0]
+    assert lo[0] <= f.min() + 1e-9 and hi[0] >= f.max() - 1e-9
+    for a, b in [(0.01, 0.02), (0.03, 0.3), (0.31, 0.12), (0.6, 0.9)]:
+        slope = m.evaluate(np.linspace(min(a, b), max(a, b), 20_001))[1]
+        turns = np.any(slope[1:] * slope[:-1] < 0)
+        assert m.monotone(a, b) == (not turns), (a, b)

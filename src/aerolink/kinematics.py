@@ -328,7 +328,7 @@ class _Path:
         cm, k = self.kin.cm, self.moving
         if self.driver is None and self._reach is not None:
             return self._reach
-        span = reach.span(self.motion) if self.driver is None else (float(np.min(u)), float(np.max(u)))
+        span = self.motion.span() if self.driver is None else (float(np.min(u)), float(np.max(u)))
         lo, hi = np.asarray(self.motion.ranges(np.asarray(span, dtype=float)), dtype=float).ravel() \
             * cm.driver_scale[k]
         c, q = anchor
@@ -801,7 +801,7 @@ class _Stepper:
         branch's reachable interval and no turn of the motion between them."""
         r = path._reach
         return (r is not None and self.value is not None and r.lo <= value <= r.hi and r.lo <= self.value <= r.hi
-                and reach.monotone(path.motion, self.state[0], t))
+                and path.motion.monotone(self.state[0], t))
 
 
 def design_check(model: Model) -> None:

@@ -83,6 +83,16 @@ class _Extrema:
         of the checks between samples.  Constant: 0."""
         return 0.0
 
+    def span(self) -> tuple[float, float]:
+        """Times (s) over which the law takes every value it ever takes (a
+        constant law: any interval)."""
+        return 0.0, 1.0
+
+    def monotone(self, a: float, b: float) -> bool:
+        """True when the law certainly has no extremum strictly between times a and
+        b (either order): the real-time step's quick test, before the exact check."""
+        return self.critical_times(min(a, b), max(a, b)).size == 0
+
     def ranges(self, t) -> tuple[np.ndarray, np.ndarray]:
         """Exact least and greatest value over each sample interval.
 
@@ -173,6 +183,14 @@ class Sine(_Extrema, Strict):
     def rate_bound(self) -> float:
         return abs(self.amplitude) * 2.0 * math.pi * self.frequency
 
+    def span(self) -> tuple[float, float]:
+        return 0.0, 1.0 / self.frequency
+
+    def monotone(self, a: float, b: float) -> bool:
+        # the same crest or trough count at both ends: a few float operations
+        w = 2.0 * math.pi * self.frequency
+        return math.floor((w * a - 0.5 * math.pi) / math.pi) == math.floor((w * b - 0.5 * math.pi) / math.pi)
+
     def critical_times(self, t0: float, t1: float) -> np.ndarray:
         """Crests and troughs ``(pi/2 + k pi) / w`` strictly inside (t0, t1), s.
 
@@ -247,6 +265,9 @@ class SmoothRamp(_Extrema, Strict):
     def rate_bound(self) -> float:
         # 30 s^2 (1 - s)^2 peaks at s = 1/2: 15/8 of the mean rate
         return 1.875 * abs(self.to - self.from_) / self.duration
+
+    def span(self) -> tuple[float, float]:
+        return self.start, self.start + self.duration
 
 
 class Table(_Extrema, Strict):
@@ -328,6 +349,9 @@ class Table(_Extrema, Strict):
         t = np.concatenate([np.asarray(self.times, dtype=float), d.derivative().roots(extrapolate=False)])
         t = t[np.isfinite(t)]
         return float(np.max(np.abs(d(t)), initial=0.0))
+
+    def span(self) -> tuple[float, float]:
+        return self.times[0], self.times[-1]
 
 
 def _last_nonzero(sign: np.ndarray) -> np.ndarray:

@@ -20,7 +20,6 @@ which the branch does not continue, always is.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -127,26 +126,3 @@ class _Linear:
 
 
 LINEAR = _Linear()
-
-
-def monotone(motion, a: float, b: float) -> bool:
-    """True when `motion` certainly has no extremum strictly between times a and b:
-    a few float operations for the analytic laws (the real-time step's quick test;
-    False sends it to the exact check)."""
-    if motion.type in ("smooth_ramp", "constant"):
-        return True
-    if motion.type == "sine":
-        w = 2.0 * math.pi * motion.frequency
-        return math.floor((w * a - 0.5 * math.pi) / math.pi) == math.floor((w * b - 0.5 * math.pi) / math.pi)
-    return motion.critical_times(min(a, b), max(a, b)).size == 0
-
-
-def span(motion) -> tuple[float, float]:
-    """Times over which a motion law takes every value it ever takes (s)."""
-    if motion.type == "sine":
-        return 0.0, 1.0 / motion.frequency
-    if motion.type == "smooth_ramp":
-        return motion.start, motion.start + motion.duration
-    if motion.type == "table":
-        return motion.times[0], motion.times[-1]
-    return 0.0, 1.0
