@@ -72,8 +72,6 @@ def test_check_json_is_the_seed_structure():
     assert (st["bodies"], st["gruebler"], st["mobility"], st["dof_with_drivers"]) == (7, 1, 1, 0)
 
 
-@pytest.mark.xfail(strict=True, reason="structure.block_order orders the blocks with scipy.sparse.csgraph "
-                                       "(maximum_bipartite_matching, connected_components)")
 def test_check_loads_no_scipy():
     loaded = modules_after(f"from aerolink.cli import main\nassert main(['check', {SEED!r}]) == 0")
     assert "scipy" not in loaded

@@ -23,6 +23,7 @@ from hypothesis import HealthCheck, given, settings
 
 import aerolink
 from aerolink import ModelBuilder, check, model_from_dict
+from aerolink.structure import block_order
 
 from test_yamlio import valid_model_dicts
 
@@ -409,3 +410,183 @@ def test_no_dead_centre_off_it_or_at_the_input():
     r = aerolink.simulate(at_input, [0.0, 0.1])
     assert np.isfinite(r.q).all()
     assert check(four_bar(second_driver=True)).dead_centres == []
+
+
+# ---- block order: the pure-Python route against scipy.sparse.csgraph ----------------------------
+
+def scipy_block_order(sparsity):
+    """The block order by scipy.sparse.csgraph (maximum_bipartite_matching, then strongly
+    connected components and graphlib's sorter), as structure.block_order computed it
+    before it went pure Python: the independent route the tests compare with."""
+    from graphlib import TopologicalSorter
+
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components, maximum_bipartite_matching
+
+    k = sparsity.shape[0]
+    if k == 0:
+        return []
+    match = maximum_bipartite_matching(csr_matrix(sparsity.astype(np.int8)), perm_type="column")
+    if np.any(match < 0):
+        return None
+    col_row = np.empty(k, dtype=int)
+    col_row[match] = np.arange(k)
+    dep = np.zeros((k, k), dtype=bool)
+    for r in range(k):
+        for c in np.flatnonzero(sparsity[r]):
+            dep[r, col_row[c]] = True
+    ncomp, label = connected_components(csr_matrix(dep.astype(np.int8)), directed=True, connection="strong")
+    ts = TopologicalSorter({i: set() for i in range(ncomp)})
+    for r in range(k):
+        for s in np.flatnonzero(dep[r]):
+            if label[s] != label[r]:
+                ts.add(label[r], label[s])
+    out = []
+    for comp in ts.static_order():
+        rows = [r for r in range(k) if label[r] == comp]
+        out.append((rows, [int(match[r]) for r in rows]))
+    return out
+
+
+def scipy_numbers_components_as_1_17():
+    """scipy 1.18 finds strong components with a new Tarjan search that numbers them in
+    another order (the probe: 0 -> 1, 0 -> 2; scipy 1.17 completes 2 first), so its block
+    order may then list independent blocks otherwise; the blocks themselves stay."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    probe = np.zeros((3, 3), dtype=np.int8)
+    probe[0, 1] = probe[0, 2] = 1
+    return connected_components(csr_matrix(probe), directed=True, connection="strong")[1].tolist() == [2, 1, 0]
+
+
+def assert_scipy_order(sparsity):
+    got, want = block_order(sparsity), scipy_block_order(sparsity)
+    if want is None or scipy_numbers_components_as_1_17():
+        assert got == want
+    else:
+        assert got is not None and sorted(got) == sorted(want)
+    return got
+
+
+def assert_block_triangular(sparsity, order):
+    """Checks of an order that need neither scipy nor the code under test: the blocks
+    partition rows and unknowns, each row is paired with an unknown it uses, no row uses
+    an unknown of a later block, and each block is one strongly connected piece (every
+    row of it reaches every other through the unknowns the block's rows solve)."""
+    k = sparsity.shape[0]
+    rows = [r for b, _ in order for r in b]
+    cols = [c for _, b in order for c in b]
+    assert sorted(rows) == sorted(cols) == list(range(k))
+    block_of = {c: i for i, (_, b) in enumerate(order) for c in b}
+    solver = {c: r for b, bc in order for r, c in zip(b, bc)}
+    for i, (b, bc) in enumerate(order):
+        assert len(b) == len(bc) and all(sparsity[r, c] for r, c in zip(b, bc))
+        assert all(block_of[c] <= i for r in b for c in np.flatnonzero(sparsity[r]))
+        for start in b:
+            seen, todo = {start}, [start]
+            while todo:
+                r = todo.pop()
+                for c in np.flatnonzero(sparsity[r]):
+                    s = solver[int(c)]
+                    if block_of[int(c)] == i and s not in seen:
+                        seen.add(s)
+                        todo.append(s)
+            assert seen == set(b)
+
+
+def structurally_non_singular(sparsity, rng):
+    """Generic rank: random values on the pattern are of full rank (with probability one)
+    exactly when a complete matching exists."""
+    k = sparsity.shape[0]
+    return np.linalg.matrix_rank(np.where(sparsity, rng.uniform(1.0, 2.0, sparsity.shape), 0.0)) == k
+
+
+def example_models():
+    files = sorted((ROOT / "examples").glob("*.yaml")) + sorted((ROOT / "examples" / "iftomm").glob("*.yaml"))
+    assert len(files) >= 10
+    return [aerolink.load(f) for f in files] + [four_bar(), bricard(driver=True), actuated_crank(True),
+                                                four_bar_at([3, 0, 0]), four_bar_at([3, 0, 0], driven="crank")]
+
+
+def test_block_order_is_scipys_on_the_example_models(monkeypatch):
+    """Every pattern that check() orders for the examples (examples/*.yaml,
+    examples/iftomm/*.yaml) and the models above: the same blocks, unknowns and order as
+    by scipy.sparse.csgraph."""
+    import aerolink.structure as structure
+
+    seen = []
+    real = structure.block_order
+    monkeypatch.setattr(structure, "block_order", lambda s: seen.append(s.copy()) or real(s))
+    ordered = [m.name for m in example_models() if check(m).blocks is not None]
+    assert len(ordered) >= 13 and len(seen) >= len(ordered)      # not: the compliant four-bar, the dead centre
+    for s in seen:
+        order = assert_scipy_order(s)
+        assert order is not None
+        assert_block_triangular(s, order)
+
+
+def test_seed_blocks_come_from_the_scipy_order(seed):
+    """The printed solution order of the seed follows the scipy route's blocks."""
+    from aerolink.compiled import compile_model
+
+    cm = compile_model(seed)
+    st = check(seed)
+    rows = sorted(st.kept_rows)
+    want = scipy_block_order(cm.structure()[rows])
+    assert st.block_index == [([rows[r] for r in b], c) for b, c in want]
+
+
+def random_patterns():
+    rng = np.random.default_rng(20261224)
+    for trial in range(400):
+        k = int(rng.integers(1, 36))
+        S = rng.random((k, k)) < rng.uniform(0.03, 0.5)
+        if trial % 2:                      # a complete matching planted: non-singular
+            S[np.arange(k), rng.permutation(k)] = True
+        if trial % 5 == 0:                 # chains and loops as a linkage's: rows use their neighbours
+            S |= np.eye(k, k, 1, dtype=bool) if trial % 10 else np.eye(k, k, -1, dtype=bool)
+        if trial % 7 == 0:
+            S[:, rng.permutation(k)[: rng.integers(0, k) // 3]] = False     # unknowns nothing fixes
+        yield S, rng
+
+
+def test_block_order_is_scipys_on_random_patterns():
+    """400 square patterns (1 to 35 rows), half with a planted complete matching, some
+    with no entry in a third of the columns: the same order as scipy, None on the same
+    patterns, and None exactly where the generic rank is short."""
+    singular = 0
+    for S, rng in random_patterns():
+        order = assert_scipy_order(S)
+        assert (order is not None) == structurally_non_singular(S, rng)
+        if order is None:
+            singular += 1
+        else:
+            assert_block_triangular(S, order)
+    assert 50 < singular < 350                      # both kinds are drawn
+
+
+def test_block_order_of_deep_patterns():
+    """3000 rows, well past Python's recursion limit: a chain whose matching needs one
+    augmenting path through every row (row i uses unknowns i and i + 1, the last row only
+    unknown 0: 3000 blocks of one), and a loop of all rows (row i uses i and i + 1, the
+    last row 2999 and 0: one block)."""
+    k = 3000
+    chain = np.eye(k, dtype=bool) | np.eye(k, k, 1, dtype=bool)
+    chain[k - 1] = False
+    chain[k - 1, 0] = True
+    order = assert_scipy_order(chain)
+    assert [b for b, _ in order] == [[k - 1]] + [[r] for r in range(k - 1)]
+    assert [c for _, c in order] == [[0]] + [[r + 1] for r in range(k - 1)]
+    loop = chain.copy()
+    loop[k - 1, k - 1] = True
+    order = assert_scipy_order(loop)
+    assert len(order) == 1 and order[0][0] == list(range(k))
+
+
+def test_block_order_edge_cases():
+    assert block_order(np.zeros((0, 0), dtype=bool)) == []
+    assert block_order(np.zeros((1, 1), dtype=bool)) is None
+    assert block_order(np.ones((1, 1), dtype=bool)) == [([0], [0])]
+    # two rows on one unknown: singular whatever the other column holds
+    assert block_order(np.array([[True, False], [True, False]])) is None

@@ -58,6 +58,166 @@ def independent_rows(J: np.ndarray, rows, scale: float, basis=None):
     return kept, dropped, basis
 
 
+_INF = 1 << 62          # a level no row reaches (levels are below the row count)
+
+
+def _matching(adj: list, ncols: int) -> list:
+    """Maximum bipartite matching of rows to columns (Hopcroft-Karp).
+
+    Parameters
+    ----------
+    adj : list of k lists, the columns of each row in ascending order; ncols : column count
+
+    Returns
+    -------
+    list of k ints, the column matched to each row, -1 for an unmatched row
+
+    Notes
+    -----
+    The matching is scipy's ``maximum_bipartite_matching(..., perm_type="column")``
+    (``_hopcroft_karp`` in scipy 1.17's ``sparse/csgraph/_matching.pyx``), not
+    only one of the same size: where several maximum matchings exist the block order
+    follows from the one chosen, so the choices are scipy's.  Each phase levels the
+    rows by a breadth-first search from the free rows; then, for each free row in
+    index order, a depth-first search in the level graph that takes the first free
+    column of the current row (in column order) and otherwise descends into its
+    next-level rows last-listed first (scipy's stack).  One departure that cannot
+    change the result: a row whose search failed is marked and not searched again in
+    the phase (scipy searches it again).  Nothing changes while a search fails, and an
+    augmentation only removes edges from the level graph (its rows go to level
+    ``_INF``, its columns to those rows), so the repeated search fails again with no
+    effect; skipping it keeps the search linear where scipy's can revisit a row once
+    per path to it.
+    """
+    k = len(adj)
+    x = [-1] * k                     # row -> column
+    y = [k] * ncols                  # column -> row; k (an extra vertex) while free
+    dist = [0] * (k + 1)
+    while True:
+        queue = []
+        for v in range(k):
+            if x[v] < 0:
+                dist[v] = 0
+                queue.append(v)
+            else:
+                dist[v] = _INF
+        dist[k] = _INF
+        head = 0
+        while head < len(queue):
+            v = queue[head]
+            head += 1
+            if dist[v] < dist[k]:
+                for u in adj[v]:
+                    if dist[y[u]] == _INF:
+                        dist[y[u]] = dist[v] + 1
+                        queue.append(y[u])
+        if dist[k] == _INF:
+            break
+        dead = [False] * k
+
+        def expand(v):
+            """(a free column at the next level, None), or (-1, the next-level rows of row v, in column order)."""
+            d = dist[v] + 1
+            below = []
+            for u in adj[v]:
+                if dist[y[u]] == d:
+                    if y[u] == k:
+                        return u, None
+                    below.append(y[u])
+            return -1, below
+
+        for w in range(k):
+            if x[w] >= 0:
+                continue
+            path, todo = [w], []          # the rows searched, and the rows left below each
+            u, below = expand(w)
+            while u < 0:
+                todo.append(below)
+                while path:
+                    below = todo[-1]
+                    while below and dead[below[-1]]:
+                        below.pop()
+                    if below:
+                        break
+                    dead[path.pop()] = True
+                    todo.pop()
+                if not path:
+                    break
+                r = todo[-1].pop()
+                path.append(r)
+                u, below = expand(r)
+            if u < 0:
+                continue
+            for v in reversed(path):         # flip the path: each row takes the next column
+                dist[v] = _INF
+                x[v], u = u, x[v]
+                y[x[v]] = v
+    return x
+
+
+def _strong_components(adj: list) -> list:
+    """Strongly connected components of a directed graph (Tarjan, iterative).
+
+    Parameters
+    ----------
+    adj : list of k lists, the successors of each node in ascending order
+
+    Returns
+    -------
+    list of k ints, the component of each node
+
+    Notes
+    -----
+    Components are numbered as scipy's ``connected_components(..., connection="strong")``
+    numbers them (Pearce's algorithm in scipy 1.17's ``_traversal.pyx``; scipy 1.18
+    searches in another order): in the order the depth-first search completes them, the
+    search started at each unvisited node in index order and taking the successors of a
+    node last-listed first (scipy pushes them all in order and pops the last).  The
+    numbering depends on the search order only: a component completes when its
+    first-visited node does, whatever algorithm finds it.
+    """
+    k = len(adj)
+    index = [-1] * k
+    low = [0] * k
+    label = [-1] * k
+    on_stack = [False] * k
+    stack, ncomp, count = [], 0, 0
+    for root in range(k):
+        if index[root] >= 0:
+            continue
+        index[root] = low[root] = count
+        count += 1
+        stack.append(root)
+        on_stack[root] = True
+        frames = [(root, iter(reversed(adj[root])))]
+        while frames:
+            v, succ = frames[-1]
+            for w in succ:
+                if index[w] < 0:
+                    index[w] = low[w] = count
+                    count += 1
+                    stack.append(w)
+                    on_stack[w] = True
+                    frames.append((w, iter(reversed(adj[w]))))
+                    break
+                if on_stack[w]:
+                    low[v] = min(low[v], index[w])
+            else:
+                frames.pop()
+                if frames:
+                    p = frames[-1][0]
+                    low[p] = min(low[p], low[v])
+                if low[v] == index[v]:
+                    while True:
+                        w = stack.pop()
+                        on_stack[w] = False
+                        label[w] = ncomp
+                        if w == v:
+                            break
+                    ncomp += 1
+    return label
+
+
 def block_order(sparsity: np.ndarray):
     """Block-triangular order of a square structurally non-singular system.
 
@@ -69,34 +229,40 @@ def block_order(sparsity: np.ndarray):
     -------
     list of (rows, columns) index lists, in solving order, or None when the
     system is structurally singular.
-    """
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components, maximum_bipartite_matching
 
+    Notes
+    -----
+    A maximum matching gives each row the unknown it solves (:func:`_matching`); row r
+    then depends on the row that solves each unknown it uses, and the strongly connected
+    components of that graph (:func:`_strong_components`) are the blocks, solved in the
+    topological order of graphlib's sorter over the component numbers.  The order, the
+    rows within a block (ascending) and the unknown paired with each row are those of
+    scipy.sparse.csgraph's route (``maximum_bipartite_matching``, ``connected_components``)
+    with scipy 1.17, which this replaces to keep scipy out of ``aerolink check``
+    (tests/test_structure.py compares the two).
+    """
     k = sparsity.shape[0]
     if k == 0:
         return []
-    match = maximum_bipartite_matching(csr_matrix(sparsity.astype(np.int8)), perm_type="column")
-    if np.any(match < 0):
+    adj = [np.flatnonzero(row).tolist() for row in np.asarray(sparsity, dtype=bool)]
+    match = _matching(adj, k)
+    if min(match) < 0:
         return None
-    col_row = np.empty(k, dtype=int)
-    col_row[match] = np.arange(k)                      # unknown -> the row that solves it
+    col_row = [0] * k
+    for r, c in enumerate(match):
+        col_row[c] = r                                 # unknown -> the row that solves it
     # row r depends on the row that solves each unknown it uses
-    dep = np.zeros((k, k), dtype=bool)
+    dep = [sorted({col_row[c] for c in cols}) for cols in adj]
+    label = _strong_components(dep)
+    ts = TopologicalSorter({i: set() for i in range(max(label) + 1)})
     for r in range(k):
-        for c in np.flatnonzero(sparsity[r]):
-            dep[r, col_row[c]] = True
-    ncomp, label = connected_components(csr_matrix(dep.astype(np.int8)), directed=True, connection="strong")
-    ts = TopologicalSorter({i: set() for i in range(ncomp)})
-    for r in range(k):
-        for s in np.flatnonzero(dep[r]):
+        for s in dep[r]:
             if label[s] != label[r]:
                 ts.add(label[r], label[s])
-    out = []
-    for comp in ts.static_order():
-        rows = [r for r in range(k) if label[r] == comp]
-        out.append((rows, [int(match[r]) for r in rows]))
-    return out
+    members = [[] for _ in range(max(label) + 1)]
+    for r in range(k):
+        members[label[r]].append(r)
+    return [(members[comp], [match[r] for r in members[comp]]) for comp in ts.static_order()]
 
 
 @dataclass(frozen=True)
@@ -313,8 +479,6 @@ def free_coordinates(model, at=None):
     conditioned dependent set there (QR with column pivoting of the closure rows
     over the undriven coordinates, lengths scaled by the model size): forward
     dynamics picks again so where its dependent coordinates near a singular set."""
-    from scipy.linalg import qr
-
     from .model import model_from_dict
 
     cm = compile_model(model)
@@ -328,6 +492,8 @@ def free_coordinates(model, at=None):
         E = np.eye(cm.n)
         kept, _, _ = independent_rows(E, range(cm.n), 1.0, basis)
     else:
+        from scipy.linalg import qr
+
         closure = [r for r in st.kept_rows if cm.rows[r].kind != "driver"]
         open_ = [j for j in range(cm.n) if j not in set(cm.driver_coord.tolist())]
         J = cm.jacobian(np.asarray(at, dtype=float)[None])[0][np.ix_(closure, open_)]
