@@ -257,6 +257,63 @@ def test_virtual_power_balances_at_every_sample(name):
     assert_power_balance(power_terms(build(), driver, s))
 
 
+def test_batched_efforts_balance_virtual_power():
+    """The batched statics (statics.variant_loads) of variants of the seed with loads and
+    gravity, each with its own holes, trailing edge, rod lengths and hinge and stick axes:
+    effort * ds + sum H d(delta) + the loads' and gravity's powers = 0 at every sample, with
+    the rates by finite differences of each variant's own kinematics (Kinematics.variants at
+    the stencil's input values) and each load's torque on its variant's own axis."""
+    from aerolink.kinematics import Kinematics
+    from aerolink.statics import Design, variant_loads
+
+    model, weights = with_weights(seed_with_loads())
+    kin = Kinematics(model)
+    cm, k = kin.cm, model.angle_scale()
+    rng = np.random.default_rng(4)
+    s = np.linspace(-12.0, 12.0, 5)
+    n, values, V = len(s), stencil_values(s), 3
+    rows = len(stencil_values(s))
+    rep = lambda v: np.repeat(np.asarray(v, dtype=float), rows, axis=0)
+    points = {p: rep(np.asarray(model.points[p].at) + rng.normal(0.0, 0.5, (V, 3))) for p in ("C", "TE_r", "hand_pt", "E")}
+    axes = {b: rep([unit(np.asarray(model.bodies[b].joint.axis) + rng.normal(0.0, 0.01, 3)) for _ in range(V)])
+            for b in ("aileron_r", "stick", "idler")}
+    lengths = {r: rep(model.rod_length(r) + rng.uniform(-0.5, 0.5, V)) for r in ("CD", "EF")}
+    r = kin.variants("roll_input", np.tile(values, V), points=points, axes=axes, lengths=lengths)
+    assert not r.failed.any()
+    res = variant_loads(kin, "roll_input", r, Design({cm.point_names.index(p): v for p, v in points.items()},
+                                                     {cm.body_names.index(b): v for b, v in axes.items()}))
+    for i in range(V):
+        at = slice(i * rows, (i + 1) * rows)
+        X = lambda p: r.X[at, cm.point_names.index(p)]
+        terms = {"effort": res.effort["roll_input"][at][:n] * model.driver_scale("roll_input")}
+        for name in model.surfaces:
+            terms[f"surface {name}"] = res.hinge_moment[name][at][:n] * fd(res.deflection[name][at], n) * k
+        for name, ld in model.loads.items():
+            F, T = load_values(model, ld, "roll_input", s)
+            u = axes[ld.body][at][:n] if ld.body in axes else np.tile(unit(model.bodies[ld.body].joint.axis), (n, 1))
+            w = u * fd(r.q[at, cm.coordinates.index(ld.body)], n)[:, None] * k     # every body hangs on the wing
+            terms[f"load {name}"] = (np.einsum("ni,ni->n", F, fd(X(ld.point), n)) if ld.point else 0.0) + \
+                np.einsum("ni,ni->n", T, w)
+        terms["gravity"] = sum(W @ fd(X(pt), n).T for pt, W in weights)
+        assert_power_balance(terms)
+
+
+def test_jacobian_of_a_configuration_is_the_jacobian():
+    """CompiledModel.jacobian_at, the statics' Jacobian from a configuration given whole, on
+    the model of every joint and closure kind: equals CompiledModel.jacobian (itself checked
+    against finite differences in test_compiled) to 1e-13 of its largest entry."""
+    from test_compiled import _mixed_model
+
+    from aerolink.compiled import compile_model
+
+    cm = compile_model(_mixed_model())
+    q = np.random.default_rng(2).normal(scale=0.4, size=(6, cm.n))
+    R, t, S = frames = cm.frames(q)
+    J = cm.jacobian(q)
+    assert np.max(np.abs(cm.jacobian_at(q, R, cm.positions(q, frames), S) - J)) <= 1e-13 * np.max(np.abs(J))
+    assert len(cm.line_row) and len(cm.dot_row) and len(cm.sph_row) and len(cm.cpl_row)
+
+
 def test_virtual_power_of_the_flap_actuator_per_mm():
     """Actuator force (N) times 1 mm of stroke against H d(delta) (N mm x rad per mm)."""
     m = aerolink.load(FLAP)

@@ -455,3 +455,132 @@ def test_cable_tension_responses_equal_the_statics_of_each_variant():
         ref = statics.loads(al.model_from_dict(d), "roll", np.linspace(-80, 80, 9))
         assert t["max(tension:cable_rb)"][i] == pytest.approx(ref.cables.tension["cable_rb"].max(), rel=1e-9)
         assert t["min(margin:cable_ra)"][i] == pytest.approx(ref.cables.margin["cable_ra"].min(), rel=1e-9)
+
+
+# ---- the loads responses: one batched statics over every sample x travel value ----------------
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+BATCHED = {
+    "seed": ("aileron.yaml", {"driver": "roll_input", "from": -12, "to": 12, "steps": 13},
+             {"points.C.at": {"tolerance": 0.3}, "points.grip.at": {"tolerance": 5.0},
+              "points.TE_r.at": {"tolerance": 3.0}, "constraints.CD.length": {"tolerance": 0.5},
+              "constraints.AB.length": {"tolerance": 0.5}, "bodies.aileron_r.joint.axis": {"tolerance": 0.5},
+              "bodies.stick.joint.axis": {"tolerance": 0.5}}),
+    "members": ("aileron_members.yaml", {"driver": "roll_input", "from": -10, "to": 10, "steps": 11},
+                {"points.C1.at": {"tolerance": 0.3}, "points.A.at": {"tolerance": 0.5},
+                 "constraints.C1D1.length": {"tolerance": 0.5}, "bodies.bellcrank_r.joint.axis": {"tolerance": 0.5},
+                 "bodies.stick.joint.axis": {"tolerance": 0.3}}),
+    "flap": ("flap.yaml", {"driver": "stroke", "from": 0, "to": 59, "steps": 12},
+             {"points.B2.at": {"tolerance": 0.5}, "points.TE.at": {"tolerance": 2.0}, "points.G.at": {"tolerance": 0.5},
+              "constraints.push_rod.length": {"tolerance": 0.5}, "bodies.flap.joint.axis": {"tolerance": 0.5},
+              "bodies.bellcrank.joint.axis": {"tolerance": 0.5}}),
+    "cardan_rack": ("cardan_rack.yaml", {"driver": "wheel_input", "from": -50, "to": 50, "steps": 11},
+                    {"points.B2.at": {"tolerance": 0.5}, "points.grip.at": {"tolerance": 2.0},
+                     "constraints.rod2.length": {"tolerance": 0.5}, "bodies.aileron.joint.axis": {"tolerance": 0.5},
+                     "bodies.bellcrank.joint.axis": {"tolerance": 0.5}, "bodies.rack.joint.axis": {"tolerance": 0.3}}),
+}
+
+
+def _loads_study(m, travel, parameters, samples=5, seed=1):
+    """A study of every loads column of `m` (at one travel value and as max over the travel),
+    and what `_chunk` takes: (grid, draws, responses)."""
+    from aerolink.kinematics import Kinematics
+    from aerolink.study import LOADS, _draws, _offsets, _parameters, _responses
+
+    kin = Kinematics(m)
+    grid = np.linspace(travel["from"], travel["to"], travel["steps"])
+    cols = [c for c in statics.loads(m, travel["driver"], grid[:1]).columns() if c.startswith(LOADS)]
+    study = StudyFile.model_validate({"samples": samples, "seed": seed, "travel": travel, "parameters": parameters,
+                                      "responses": [f"{c}@{grid[2]:g}" for c in cols] + [f"max({c})" for c in cols]})
+    params = _parameters(m, kin, study)
+    _, draws = _draws(params, _offsets(params, study)[0])
+    return grid, draws, _responses(m, kin, study, grid)
+
+
+def _scale(out, name):
+    """The scale a response is compared at: its largest magnitude over the samples or, for a
+    joint reaction's component, that of the body's forces (fx, fy, fz) or moments (mx, my, mz)
+    (a moment about the joint's own axis is zero up to rounding)."""
+    col = name.split("(")[-1].split("@")[0].rstrip(")")
+    if col.startswith("reaction:"):
+        group = [k for k in out if col[:-1] in k]
+    else:
+        group = [name]
+    return max(np.nanmax(np.abs(out[k])) for k in group) or 1.0
+
+
+@pytest.mark.parametrize("name", list(BATCHED))
+def test_batched_loads_equal_the_per_model_route(name, monkeypatch):
+    """Every loads column (efforts, rod and actuator forces, reactions, hinge moments and
+    deflections, grip force, stresses and margins, friction) of samples that move points,
+    rod lengths and joint axes: the batched statics of all samples x travel values equals
+    each sample built as a model of its own and solved by aerolink loads, to 1e-9 of the
+    column's scale; the batched route builds no per-sample model."""
+    import aerolink.study as study_module
+
+    file, travel, parameters = BATCHED[name]
+    m = al.load(EXAMPLES / file)
+    grid, draws, responses = _loads_study(m, travel, parameters)
+    ref, ref_failed = study_module._chunk(m, travel["driver"], grid, draws, responses, per_model=True)
+
+    def no_model(*a):
+        raise AssertionError("the batched route built a model per sample")
+
+    monkeypatch.setattr(study_module, "_sample_model", no_model)
+    out, failed = study_module._chunk(m, travel["driver"], grid, draws, responses)
+    assert not failed.any() and not ref_failed.any()
+    assert any(k.startswith("grip_force:") or k.startswith("max(grip_force:") for k in out) or name == "flap"
+    for k in out:
+        assert np.isfinite(out[k]).all(), k
+        assert np.max(np.abs(out[k] - ref[k])) <= 1e-9 * _scale(ref, k), (k, out[k], ref[k])
+
+
+def test_batched_loads_keep_failed_samples_nan_and_counted(monkeypatch):
+    """Rod lengths far off make some samples fail to assemble on the travel: their loads
+    responses are NaN and counted, the same samples as the per-model route's, and the others
+    equal it."""
+    import aerolink.study as study_module
+
+    m = al.load(SEED)
+    grid, draws, responses = _loads_study(m, STUDY["travel"], {"constraints.CD.length": {"tolerance": 150.0,
+                                                                                        "distribution": "uniform"},
+                                                               "points.C.at": {"tolerance": 0.3}}, samples=30)
+    ref, ref_failed = study_module._chunk(m, "roll_input", grid, draws, responses, per_model=True)
+    monkeypatch.setattr(study_module, "_sample_model", lambda *a: pytest.fail("built a model per sample"))
+    out, failed = study_module._chunk(m, "roll_input", grid, draws, responses)
+    assert 0 < failed.sum() < len(failed)
+    assert np.array_equal(failed, ref_failed)
+    for k in out:
+        assert np.isnan(out[k][failed]).all()
+        assert np.max(np.abs(out[k] - ref[k])[~failed]) <= 1e-9 * _scale(ref, k), k
+    study = dict(STUDY, samples=30, parameters={"constraints.CD.length": {"tolerance": 150.0, "distribution": "uniform"}},
+                 responses=["max(force:CD)", "effort:roll_input@10"])
+    res = run_study(m, StudyFile.model_validate(study))
+    f = res.table["failed"]
+    assert res.summary["failed"] == f.sum() > 0
+    assert np.isnan(res.table["max(force:CD)"][f]).all() and np.isfinite(res.table["max(force:CD)"][~f]).all()
+
+
+@pytest.mark.parametrize("change, reason", [
+    (lambda d: d, None),
+    (lambda d: d["elements"].update(trim={"type": "spring", "between": ["grip", "anchor"], "stiffness": 2.0}),
+     "spring trim's free length"),
+    (lambda d: d["elements"].update(trim={"type": "spring", "between": ["grip", "anchor"], "stiffness": 2.0,
+                                          "free_length": 300.0}), None),
+    (lambda d: d["constraints"]["AB"].update(mass=0.2), "rod AB's mass"),
+    (lambda d: d["constraints"]["CD"].update(mass=0.2), None),
+])
+def test_what_the_batched_route_refuses(change, reason):
+    """The batched statics takes a model unless it would read the model's own design geometry
+    where a sample moves it (a spring's default free length, a rod's lumped mass at a moved
+    point, cables, closure friction); a study of such a model takes the per-model route."""
+    from aerolink.statics import variants_refusal
+
+    d = al.load(SEED).to_dict()
+    d["points"]["anchor"] = {"body": "wing", "at": [-300.0, 0.0, 200.0]}
+    d.setdefault("elements", {})
+    change(d)
+    got = variants_refusal(al.model_from_dict(d), points={"grip", "A"}, axes={"aileron_r"})
+    assert (got is None) if reason is None else (reason in got)
+    cables = al.load(EXAMPLES / "cessna_aileron.yaml")
+    assert "cables" in variants_refusal(cables, points={"arm_r"})

@@ -135,12 +135,14 @@ class CompiledModel:
         return len(self.rows)
 
     # ---- tree kinematics -------------------------------------------------------
-    def frames(self, q):
+    def frames(self, q, axes=None):
         """Body rotations and translations, and joint axes as spatial vectors.
 
         Parameters
         ----------
         q : (N, n) array, rad or length
+        axes : {body index: (N, 3) unit axis} joint axes that differ from the design's
+            in each configuration (a design study's varied axes); default none
 
         Returns
         -------
@@ -159,9 +161,13 @@ class CompiledModel:
             p = self.body_parent[b]
             Rp, tp = R[:, p], t[:, p]
             u, o, j = self.joint_axis[b], self.joint_origin[b], self.body_coord[b]
+            k = self.joint_skew[b]
+            if axes is not None and b in axes:
+                u = axes[b]
+                k = (skew(u), skew(u) @ skew(u))
             kind = self.body_joint[b]
             if kind == REVOLUTE:
-                rot = rotation_skew(*self.joint_skew[b], q[:, j])
+                rot = rotation_skew(*k, q[:, j])
                 R[:, b] = Rp @ rot
                 t[:, b] = tp + _mv(Rp, o - _mv(rot, o))
                 ug = _mv(Rp, u)
@@ -290,6 +296,56 @@ class CompiledModel:
             # d(d.e)/dq_m = e.(dX_Q - dX_P)/dq_m + d.(w_m x e) [m moves P's body]
             J[:, self.line_row] = (np.einsum("Nli,Nlij->Nlj", e, JX[:, r] - JX[:, p])
                                    + np.einsum("Nmi,Nli->Nlm", w, np.cross(e, d)) * self.ancestors[self.point_body[p]])
+        if len(self.dot_row):
+            a, b = self._dot_vectors(R)
+            ai = self.ancestors[self.dot_bodies[:, 0]]                    # (nv, n)
+            aj = self.ancestors[self.dot_bodies[:, 1]]
+            # d(a.b)/dq_m = (w_m x a).b [m moves i] + a.(w_m x b) [m moves j] = w_m.(a x b) (ai - aj)
+            J[:, self.dot_row] = self.size * np.einsum("Nmi,Nvi->Nvm", w, np.cross(a, b)) * (ai.astype(float) - aj)
+        if len(self.cpl_row):
+            _, f1, _ = self._coupler(q)
+            for k, row in enumerate(self.cpl_row):
+                J[:, row, self.cpl_coords[k, 0]] = -self.cpl_weight[k] * f1[:, k]
+                J[:, row, self.cpl_coords[k, 1]] += self.cpl_weight[k]
+        dc = self.driver_coord >= 0
+        if dc.any():
+            J[:, self.driver_row[dc], self.driver_coord[dc]] = self.driver_weight[dc]
+        return J
+
+    def jacobian_at(self, q, R, X, S):
+        """Phi_q : (N, m, n) at configurations given whole: coordinates q (N, n), body
+        rotations R (N, nb + 1, 3, 3), point positions X (N, np, 3) and joint axes S
+        (N, n, 6) (as `frames` and `positions` give them), rather than recomputed from q
+        and the design geometry, so that each row may be a linkage of its own points
+        and axes (the variants of a design study).  The closures' vectors (lines, dots)
+        and the couplers are the design's; a rod row is scaled by the design nominal
+        length, as in `residual`.  Equals `jacobian` on the design geometry to rounding.
+        """
+        q = np.atleast_2d(q)
+        J = np.zeros((q.shape[0], self.m, self.n))
+        w, v = S[..., :3], S[..., 3:]                                  # (N, n, 3) each
+        if len(self.rod_names):
+            # d.(dX_P/dq_j) = d.(w_j x X_P + v_j) = w_j.(X_P x d) + v_j.d over the joints moving P
+            p, r = self.rod_points[:, 0], self.rod_points[:, 1]
+            d = X[:, p] - X[:, r]
+            vd = np.einsum("Nji,Nri->Nrj", v, d)
+            at_p = np.einsum("Nji,Nri->Nrj", w, np.cross(X[:, p], d)) + vd
+            at_r = np.einsum("Nji,Nri->Nrj", w, np.cross(X[:, r], d)) + vd
+            anc = self.ancestors[self.point_body]
+            J[:, self.rod_row] = (at_p * anc[p] - at_r * anc[r]) / self.rod_nominal[:, None]
+        pts = np.concatenate([self.sph_points.ravel(), self.line_points.ravel()]).astype(int)
+        JX = {}
+        if len(pts):                     # dX/dq (N, 3, n) of the few points of coincidences and lines
+            col = (np.cross(w[:, None], X[:, pts, None]) + v[:, None]) * self.ancestors[self.point_body[pts]][None, :, :, None]
+            JX = dict(zip(pts.tolist(), np.swapaxes(col, -1, -2).transpose(1, 0, 2, 3)))
+        for (p, r), row in zip(self.sph_points, self.sph_row):
+            J[:, row:row + 3] = JX[p] - JX[r]
+        if len(self.line_row):
+            d, e = self._line_vectors(R, X)
+            for k, ((p, r), row) in enumerate(zip(self.line_points, self.line_row)):
+                # d(d.e)/dq_m = e.(dX_Q - dX_P)/dq_m + d.(w_m x e) [m moves P's body]
+                J[:, row] = (np.einsum("Ni,Nij->Nj", e[:, k], JX[r] - JX[p])
+                             + np.einsum("Nmi,Ni->Nm", w, np.cross(e[:, k], d[:, k])) * self.ancestors[self.point_body[p]])
         if len(self.dot_row):
             a, b = self._dot_vectors(R)
             ai = self.ancestors[self.dot_bodies[:, 0]]                    # (nv, n)

@@ -31,6 +31,7 @@ statically indeterminate linkage needs compliance to share its loads.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -184,17 +185,89 @@ def hinge_moment(model, surface: str, delta):
     return hm.q * hm.S * hm.c * ch
 
 
-def surface_signs(kin: Kinematics) -> dict:
-    """+1 or -1 per surface: the sign of its coordinate that moves the trailing edge down."""
+def surface_signs(kin: Kinematics, design: "Design | None" = None) -> dict:
+    """+1 or -1 per surface: the sign of its coordinate that moves the trailing edge down;
+    with a `design` that moves its trailing edge or tilts its hinge, an (N,) array of
+    them, one per row's own linkage."""
     m, cm = kin.model, kin.cm
     up = np.asarray(m.up) / np.linalg.norm(m.up)
     out = {}
     for name, s in m.surfaces.items():
         b = cm.body_names.index(s.body)
         u, o = cm.joint_axis[b], cm.joint_origin[b]
-        lever = np.cross(u, np.asarray(m.points[s.trailing_edge].at) - o)
-        out[name] = 1.0 if lever @ up < 0 else -1.0
+        at = np.asarray(m.points[s.trailing_edge].at)
+        if design is not None:
+            u, at = design.axes.get(b, u), design.points.get(cm.point_names.index(s.trailing_edge), at)
+        lever = np.cross(u, at - o)
+        sign = np.where(lever @ up < 0, 1.0, -1.0)
+        out[name] = float(sign) if sign.ndim == 0 else sign
     return out
+
+
+@dataclass(frozen=True, eq=False)
+class Design:
+    """The design geometry of each row's own linkage, for the statics of many variants
+    of one model at once (a design study): the rows share the model's topology, masses,
+    elements, surfaces and loads, and differ in their hard points and joint axes (their
+    rod lengths only move the configuration, which the rows' kinematics carries).
+
+    points : {point index: (N, 3)} design positions that differ from the model's,
+        model length (CompiledModel.point_names)
+    axes : {body index: (N, 3)} unit tree-joint axes that differ from the model's
+        (CompiledModel.body_names)
+    """
+
+    points: dict
+    axes: dict
+
+
+def variants_refusal(model, points=(), axes=()) -> str | None:
+    """Why :func:`variant_loads` cannot take variants of `model` whose points `points`
+    and joint axes of bodies `axes` vary (one sentence), or None when it can: what the
+    statics reads of the model's own design geometry rather than of each row's
+    configuration (cables and pulleys, closure friction, a slider's friction about a
+    varied axis, a spring's default free length or a rod's lumped mass at a varied point)."""
+    from .friction import closures_with_friction
+
+    points, axes = set(points), set(axes)
+    if model.pulleys or any(el.type == "cable" for el in model.elements.values()):
+        return "the cables' routes and pulleys are read from the model's design geometry"
+    if closures_with_friction(model):
+        return "a closure's friction is solved on the model's design geometry"
+    for b in axes:
+        jt = model.bodies[b].joint
+        if getattr(jt, "friction", None) is not None and jt.type != "revolute":
+            return f"the friction of {b}'s slide is taken along its design axis"
+    for name, el in model.elements.items():
+        if el.type == "spring" and el.free_length is None and set(el.between) & points:
+            return f"spring {name}'s free length is its design length, which a moved point changes"
+    for name, c in model.constraints.items():
+        if c.type == "rod" and c.mass is not None and set(c.between) & points:
+            return f"rod {name}'s mass is lumped at its design end points, which move"
+    return None
+
+
+def variant_loads(kin: Kinematics, driver: str, r: KinematicsResult, design: Design,
+                  grip: str | None = None) -> LoadsResult:
+    """The loads of :func:`loads` at N configurations, each of a linkage of its own
+    geometry: a design study's samples x travel values in one vectorized solve.
+
+    Parameters
+    ----------
+    kin : Kinematics of the nominal model (closed-form path)
+    driver : the swept driver
+    r : (N rows) KinematicsResult of ``kin.variants(driver, ...)`` with no failed row
+    design : each row's points and axes (those given to ``kin.variants``)
+    grip : as in :func:`loads`
+
+    The model must pass :func:`variants_refusal` for the varied points and axes; the
+    equations kept are the nominal model's.  Each row equals :func:`loads` of that
+    row's linkage built as a model of its own (the same code, one variant at a time),
+    to rounding.
+    """
+    if grip is not None and grip not in kin.model.points:
+        raise ModelError("grip", f"unknown point '{grip}'")
+    return _loads(kin, driver, r, design, grip)
 
 
 GRIP = "grip"
@@ -225,9 +298,18 @@ def loads(model, driver: str, values, kin: Kinematics | None = None, grip: str |
     """
     if grip is not None and grip not in model.points:
         raise ModelError("grip", f"unknown point '{grip}'")
-    kin, r, st = _configurations(model, driver, values, kin)
+    kin = _kinematics(model) if kin is None else kin
+    return _loads(kin, driver, kin.sweep(model.check_driver(driver), values), None, grip)
+
+
+def _loads(kin: Kinematics, driver: str, r: KinematicsResult, design: Design | None, grip: str | None) -> LoadsResult:
+    """`loads` along the configurations `r` of `driver`'s sweep, or of variants of the
+    model with their own `design` (None: the model's)."""
+    model = kin.model
+    st = rest_configuration(kin, r, design)
     held = {d: np.full(len(r), _held_value(model, d)) for d in model.drivers if d != driver}
-    wrenches, deflection, moments = applied_wrenches(kin, r.q, st.S, held | {driver: r.values})
+    wrenches, deflection, moments = applied_wrenches(kin, r.q, st.S, held | {driver: r.values},
+                                                     surface_signs(kin, design))
     passive, tension = _passive(kin, st)
     carried = {}
     effort, force, reaction, _, cables = solve_with_cables(kin, r, st, wrenches + passive, carried=carried)
@@ -254,6 +336,17 @@ def loads(model, driver: str, values, kin: Kinematics | None = None, grip: str |
         friction[driver] = friction.get(driver, 0.0) + share
     return LoadsResult(r, deflection, moments, effort, force, reaction, model.units.model_dump(), grip_force, point,
                        tension, sized_rods(model), friction, cables)
+
+
+def rest_configuration(kin: Kinematics, r: KinematicsResult, design: Design | None = None) -> Configuration:
+    """The Configuration at rest (kernel units) of the rows of `r`: body frames from its
+    coordinates on the model's joint axes (or, with a `design`, each row's own), and its
+    point positions."""
+    cm = kin.cm
+    q = r.q * np.where(cm.is_angle, kin.model.angle_scale(), 1.0)
+    R, t, S = cm.frames(q, None if design is None else design.axes)
+    X = np.asarray(r.X, dtype=float)
+    return Configuration(q, np.zeros_like(q), R, t, S, X, np.zeros_like(X), np.zeros((len(q), len(cm.body_names) + 1, 6)))
 
 
 def solve_with_cables(kin: Kinematics, r: KinematicsResult, st: Configuration, wrenches, lock=None, carried=None):
@@ -287,13 +380,14 @@ def _passive(kin: Kinematics, st: Configuration):
     return gravity_wrenches(model, mass_properties(model, cm), st) + elements, spring_tensions(model, cm, st)
 
 
-def applied_wrenches(kin: Kinematics, q, S, driver_values: dict):
+def applied_wrenches(kin: Kinematics, q, S, driver_values: dict, signs: dict | None = None):
     """The model's hinge moments and loads as wrenches on bodies.
 
     Parameters
     ----------
     q : (N, n) coordinates, model units; S : (N, n, 6) joint axes (CompiledModel.frames)
     driver_values : {driver: (N,)} model units, for the per_input parts of loads
+    signs : the surfaces' signs (`surface_signs`; default the model's)
 
     Returns
     -------
@@ -305,7 +399,7 @@ def applied_wrenches(kin: Kinematics, q, S, driver_values: dict):
     point = {p: i for i, p in enumerate(cm.point_names)}
     body = {b: i for i, b in enumerate(cm.body_names)} | {model.ground: -1}
     wrenches, deflection, moments = [], {}, {}
-    for name, sign in surface_signs(kin).items():
+    for name, sign in (surface_signs(kin) if signs is None else signs).items():
         b = body[model.surfaces[name].body]
         j = cm.body_coord[b]
         delta = sign * q[:, j]
@@ -328,18 +422,57 @@ def applied_wrenches(kin: Kinematics, q, S, driver_values: dict):
 def generalized_forces(cm, X, S, wrenches) -> np.ndarray:
     """Generalized forces (N, n) of Wrenches (a point index, an (N, 3) position, or
     None for a pure torque) at positions X (N, np, 3), axes S (N, n, 6)."""
-    N = S.shape[0]
-    Qa = np.zeros((N, cm.n))
-    for b, p, F, T in wrenches:
+    return _generalized(cm, S, _stack(X, wrenches, S.shape[0]))
+
+
+class _Stack(NamedTuple):
+    """W wrenches as arrays, none on the ground: body (W,) indices, F (N, W, 3) forces,
+    M (N, W, 3) moments about the global origin (T + x x F for a force at x, T alone
+    for a wrench without a point) and located (W,) bool, the force has a point (one
+    without is a torque, or a force through its body's joint origin that only the
+    reactions read, as in :class:`aerolink.elements.Wrench`)."""
+
+    body: np.ndarray
+    F: np.ndarray
+    M: np.ndarray
+    located: np.ndarray
+
+
+def _stack(X, wrenches, N: int) -> _Stack:
+    """The _Stack of a list of Wrenches at positions X (N, np, 3)."""
+    body, F, T, at, located = [], [], [], [], []
+    zero = np.zeros((N, 3))
+    for b, p, f, tq in wrenches:
         if b < 0:
             continue
-        F, T = np.broadcast_to(F, (N, 3)), np.broadcast_to(T, (N, 3))
-        if p is not None:
-            at = X[:, p] if isinstance(p, (int, np.integer)) else p
-            col = (np.cross(S[:, :, :3], at[:, None, :]) + S[:, :, 3:]) * cm.ancestors[b][None, :, None]
-            Qa += np.einsum("Nni,Ni->Nn", col, F)
-        Qa += np.einsum("Nni,Ni->Nn", S[..., :3], T) * cm.ancestors[b]
-    return Qa
+        body.append(b)
+        F.append(np.broadcast_to(f, (N, 3)))
+        T.append(np.broadcast_to(tq, (N, 3)))
+        located.append(p is not None)
+        at.append(zero if p is None else X[:, p] if isinstance(p, (int, np.integer)) else np.broadcast_to(p, (N, 3)))
+    if not body:
+        return _Stack(np.zeros(0, dtype=int), np.zeros((N, 0, 3)), np.zeros((N, 0, 3)), np.zeros(0, dtype=bool))
+    F = np.stack(F, 1)
+    return _Stack(np.array(body), F, np.stack(T, 1) + np.cross(np.stack(at, 1), F), np.array(located))
+
+
+def _forces(body, at, F) -> _Stack:
+    """The _Stack of forces F (N, k, 3) at positions `at` (N, k, 3) on bodies `body` (k,)."""
+    body = np.asarray(body, dtype=int)
+    on = body >= 0
+    return _Stack(body[on], F[:, on], np.cross(at[:, on], F[:, on]), np.ones(int(on.sum()), dtype=bool))
+
+
+def _join(*stacks: _Stack) -> _Stack:
+    return _Stack(*(np.concatenate(parts, axis=1 if k in (1, 2) else 0) for k, parts in enumerate(zip(*stacks))))
+
+
+def _generalized(cm, S, w: _Stack) -> np.ndarray:
+    """Generalized forces (N, n) of a _Stack at joint axes S (N, n, 6): each force and
+    moment on the joints that move its body, Q_j = v_j . F + w_j . M."""
+    A = cm.ancestors[w.body].astype(float)                              # (W, n)
+    Fl = np.swapaxes(w.F * w.located[None, :, None], 1, 2) @ A          # (N, 3, n)
+    return np.einsum("Nin,Nni->Nn", Fl, S[..., 3:]) + np.einsum("Nin,Nni->Nn", np.swapaxes(w.M, 1, 2) @ A, S[..., :3])
 
 
 PILOT_FORCES = {
@@ -448,8 +581,7 @@ def _configurations(model, driver, values, kin):
     """Kinematics, the sweep's result and its Configuration (kernel units, at rest)."""
     kin = _kinematics(model) if kin is None else kin
     r = kin.sweep(model.check_driver(driver), values)
-    cm = kin.cm
-    return kin, r, configuration(cm, r.q * np.where(cm.is_angle, model.angle_scale(), 1.0))
+    return kin, r, rest_configuration(kin, r)
 
 
 def _kinematics(model) -> Kinematics:
@@ -507,9 +639,10 @@ def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | Non
     rows = list(kin.newton.rows)
     Q, R, t, S, X = st.q, st.R, st.t, st.S, st.X
     N, nb = Q.shape[0], len(cm.body_names)
-    Qa = generalized_forces(cm, X, S, wrenches)
+    applied = _stack(X, wrenches, N)
+    Qa = _generalized(cm, S, applied)
 
-    J = cm.jacobian(Q)[:, rows]
+    J = cm.jacobian_at(Q, R, X, S)[:, rows]      # of each row's own geometry (a variant's)
     held = None
     if lock is not None:
         k = cm.driver_names.index(lock[0])
@@ -530,7 +663,8 @@ def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | Non
 
     # rod forces and actuator efforts
     force, effort = {}, {}
-    d = X[:, cm.rod_points[:, 0]] - X[:, cm.rod_points[:, 1]]
+    rp, rq = cm.rod_points[:, 0], cm.rod_points[:, 1]
+    d = X[:, rp] - X[:, rq]
     dn = np.linalg.norm(d, axis=-1)
     for k, rod in enumerate(cm.rod_names):
         force[rod] = -full[:, cm.rod_row[k]] * dn[:, k] / cm.rod_nominal[k]
@@ -541,21 +675,22 @@ def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | Non
             effort[name] = cm.driver_weight[k] * full[:, cm.driver_row[k]]
 
     # constraint wrenches on bodies: rods and coincidences act at points, axis rows as torques
-    cwrench = []
-    for k in range(len(cm.rod_names)):
-        Fp = (full[:, cm.rod_row[k]] / cm.rod_nominal[k])[:, None] * d[:, k]
-        p, q = cm.rod_points[k]
-        cwrench += [Wrench(cm.point_body[p], p, Fp, 0.0), Wrench(cm.point_body[q], q, -Fp, 0.0)]
-    for (p, q), row in zip(cm.sph_points, cm.sph_row):
-        Fp = full[:, row:row + 3]
-        cwrench += [Wrench(cm.point_body[p], p, Fp, 0.0), Wrench(cm.point_body[q], q, -Fp, 0.0)]
+    Fp = (full[:, cm.rod_row] / cm.rod_nominal)[..., None] * d
+    body = cm.point_body
+    parts = [_forces(np.concatenate([body[rp], body[rq]]), X[:, np.concatenate([rp, rq])], np.concatenate([Fp, -Fp], 1))]
+    if len(cm.sph_row):
+        sp, sq = cm.sph_points[:, 0], cm.sph_points[:, 1]
+        Fs = full[:, cm.sph_row[:, None] + np.arange(3)]                     # (N, ns, 3)
+        parts.append(_forces(np.concatenate([body[sp], body[sq]]), X[:, np.concatenate([sp, sq])],
+                             np.concatenate([Fs, -Fs], 1)))
         if couplers is not None:
-            couplers[cm.rows[row].owner] = Fp
+            couplers |= {cm.rows[row].owner: Fs[:, k] for k, row in enumerate(cm.sph_row)}
+    cwrench = []
     if len(cm.line_row):           # a force along e at Q, on Q's body and (reversed) on P's
-        dl, e = cm._line_vectors(R, X)
-        for v, ((p, q), row) in enumerate(zip(cm.line_points, cm.line_row)):
-            F = full[:, row, None] * e[:, v]
-            cwrench += [Wrench(cm.point_body[q], q, F, 0.0), Wrench(cm.point_body[p], X[:, q], -F, 0.0)]
+        _, e = cm._line_vectors(R, X)
+        lp, lq = cm.line_points[:, 0], cm.line_points[:, 1]
+        F = full[:, cm.line_row, None] * e
+        parts.append(_forces(np.concatenate([body[lq], body[lp]]), X[:, np.concatenate([lq, lq])], np.concatenate([F, -F], 1)))
     if len(cm.dot_row):            # a torque about a x b on body i, reversed on body j
         a, b = cm._dot_vectors(R)
         for v, ((i, j), row) in enumerate(zip(cm.dot_bodies, cm.dot_row)):
@@ -574,35 +709,25 @@ def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | Non
     if held is not None:           # the lock acts on its coordinate as a driver would
         cwrench += joint(cm, st, held[2], lock_effort)
 
-    # reactions from the equilibrium of each body with what hangs on it
-    inside = np.zeros((nb + 1, nb), dtype=bool)        # inside[c, b]: body c is in the subtree of b
+    # reactions from the equilibrium of each body with what hangs on it: the sums of the
+    # forces and of their moments about the global origin over the subtree, the moment
+    # then taken about the joint origin (a force without a point passes through it)
+    inside = np.zeros((nb + 1, nb))        # inside[c, b]: body c is in the subtree of b
     for c in range(nb):
         k = c
         while k >= 0:
-            inside[c, k] = True
+            inside[c, k] = 1.0
             k = cm.body_parent[k]
+    w = _join(applied, *parts, _stack(X, cwrench, N))
+    In = inside[w.body]                                                       # (W, nb)
+    Fs = np.swapaxes(np.swapaxes(w.F, 1, 2) @ In, 1, 2)                       # (N, nb, 3)
+    Fl = np.swapaxes(np.swapaxes(w.F * w.located[None, :, None], 1, 2) @ In, 1, 2)
+    Ms = np.swapaxes(np.swapaxes(w.M, 1, 2) @ In, 1, 2)
     origin = np.einsum("Nbij,bj->Nbi", R[:, cm.body_parent], cm.joint_origin) + t[:, cm.body_parent]
-    reaction = {}
-    for b, name in enumerate(cm.body_names):
-        if cm.virtual[b]:        # a joint's intermediate frame passes the body's reaction on unchanged
-            continue
-        Fs, Ms = np.zeros((N, 3)), np.zeros((N, 3))
-        for c, p, F, T in wrenches + cwrench:
-            if c < 0 or not inside[c, b]:
-                continue
-            F = np.broadcast_to(F, (N, 3))
-            if p is None:            # a torque, or a force through the joint origin
-                at = origin[:, b]
-            elif isinstance(p, (int, np.integer)):
-                at = X[:, p]
-            else:                    # an explicit (N, 3) position, e.g. a centre of mass
-                at = p
-            Fs = Fs + F
-            Ms = Ms + np.broadcast_to(T, (N, 3)) + np.cross(at - origin[:, b], F)
-        reaction[name] = -np.concatenate([Fs, Ms], axis=1)
+    Ms = Ms - np.cross(origin, Fl)
+    reaction = {name: -np.concatenate([Fs[:, b], Ms[:, b]], axis=1)
+                for b, name in enumerate(cm.body_names) if not cm.virtual[b]}   # a frame passes it on unchanged
     return effort, force, reaction, lock_effort
-
-
 
 
 def _held_value(model, driver: str) -> float:

@@ -28,9 +28,21 @@ hole moves the hole, not the rod).  A response is a sweep column (``q:``,
 ``qd:``, ``qdd:``, ``<point>.x`` ...), ``toggle:<rod>``, ``transmission:<rod>``
 (deg; for a rod whose loop turns a body hinged on the ground) or a column of
 ``aerolink loads`` (``effort:``, ``force:``, ``reaction:``, ``hinge_moment:``,
-``deflection:``; each sample is then solved as a model of its own, about 5 ms a
-sample), at one driver value (``@15``, which must lie on the travel grid) or as
-its ``min(...)``/``max(...)`` over the travel.  Samples whose linkage cannot
+``deflection:``, ``grip_force:``, ``stress:``, ``margin:``, ``friction:``,
+``tension:``), at one driver value (``@15``, which must lie on the travel grid)
+or as its ``min(...)``/``max(...)`` over the travel.
+
+The loads of every sample x travel value are solved at once by the statics'
+batched route (:func:`aerolink.statics.variant_loads`: each row's equilibrium
+on its own points, axes and configuration), equal to each sample built as a
+model of its own and solved by :func:`aerolink.statics.loads` to rounding
+(1e-9 of a column's scale is tested).  A study takes the per-model route
+instead, about 30 ms a sample, where the batched one would read the model's own
+design geometry (:func:`aerolink.statics.variants_refusal`): a model with cables
+or pulleys, or with a closure's friction; a slider's friction with its axis
+varied; a spring without a free length, or a rod with a mass, at a varied point.
+A chunk in which a sample fails in the statics (a dead centre) is solved
+sample by sample too, so that exactly that sample is counted as failed.  Samples whose linkage cannot
 assemble anywhere on the travel, or that make no valid model (a rod length
 of zero or less, a point that must meet another moved off it, ...: what
 :func:`aerolink.model_from_dict` would refuse), are counted as failed and
@@ -41,8 +53,8 @@ and a file beyond them is refused before anything is allocated: at most
 :data:`MAX_SAMPLES` evaluated samples (a full factorial's product of level
 counts, a Sobol design's n (d + 2) rows), :data:`MAX_CELLS` table entries
 (samples x (parameter columns + responses)) and :data:`MAX_STEPS` travel
-steps.  The run time is about 7 us per sample and travel step on the closed
-form (plus some 5 ms a sample with responses from the loads).
+steps.  The run time is some microseconds per sample and travel step on the
+closed form, a few times that with responses from the loads (benchmarks/study.py).
 """
 from __future__ import annotations
 
@@ -264,8 +276,9 @@ def _transmission(kin, r, rod: str, kw) -> np.ndarray:
 
 LOADS = ("effort:", "force:", "reaction:", "hinge_moment:", "deflection:", "stress:", "margin:", "friction:",
          "tension:", "grip_force:")
-"""Response columns from the statics (``aerolink loads``): each sample is then built as a
-model of its own and solved by :func:`aerolink.statics.loads` (about 5 ms a sample)."""
+"""Response columns from the statics (``aerolink loads``), solved for every sample x travel
+value at once by :func:`aerolink.statics.variant_loads`, or per sample (see the module
+docstring)."""
 
 
 def _base_dict(model) -> dict:
@@ -343,12 +356,36 @@ def _invalid(model, draws) -> np.ndarray:
     return bad
 
 
-def _chunk(model, driver, grid, draws, responses):
+def _rows(r, rows):
+    """The KinematicsResult of variants `r` at the row indices `rows`."""
+    from dataclasses import replace
+
+    per_row = {k: getattr(r, k)[rows] for k in ("values", "q", "qd", "qdd", "X", "V", "A", "residual")}
+    return replace(r, **per_row, toggle_ratio={k: v[rows] for k, v in (r.toggle_ratio or {}).items()},
+                   failed=None if r.failed is None else r.failed[rows])
+
+
+def _design(kin, kw, rows):
+    """The statics' Design (varied points, unit axes) of the variants' rows `rows`, from
+    the keyword arrays given to ``kin.variants``."""
+    from .rotations import unit
+    from .statics import Design
+
+    cm = kin.cm
+    return Design({cm.point_names.index(k): v[rows] for k, v in kw["points"].items()},
+                  {cm.body_names.index(k): unit(v[rows]) for k, v in kw["axes"].items()})
+
+
+def _chunk(model, driver, grid, draws, responses, per_model=False):
     """Responses (and failures) of one chunk of samples: one batched closed-form call
-    over every sample x travel value, and, for responses from the loads, the statics
-    of each sample.  A plain function, so Dask can ship it."""
+    over every sample x travel value and, for responses from the loads, one batched
+    statics over them (:func:`aerolink.statics.variant_loads`), or the statics of each
+    sample built as a model of its own where that route cannot take the model
+    (:func:`aerolink.statics.variants_refusal`), a sample of the chunk fails in the
+    statics (a dead centre: the per-model route then finds which), or `per_model`.
+    A plain function, so Dask can ship it."""
     from .errors import SolveError
-    from .statics import loads
+    from .statics import loads, variant_loads, variants_refusal
 
     kin = Kinematics(model)
     T = grid.size
@@ -371,15 +408,28 @@ def _chunk(model, driver, grid, draws, responses):
     if wanted:
         for col in wanted:
             cols[col] = np.full(n * T, np.nan)
-        base = _base_dict(model)
-        for i in np.flatnonzero(~bad):
+        good = np.flatnonzero(~bad)
+        varied = {kind: {name for k, name, _ in draws if k == kind} for kind in ("point", "axis")}
+        batched = None
+        if not per_model and good.size and variants_refusal(model, varied["point"], varied["axis"]) is None:
+            rows = (good[:, None] * T + np.arange(T)).ravel()
             try:
-                lr = loads(_sample_model(base, draws, i), driver, grid).columns()
-            except (ModelError, SolveError):
-                bad[i] = True
-                continue
+                batched = variant_loads(kin, driver, _rows(r, rows), _design(kin, kw, rows)).columns()
+            except (ModelError, SolveError):      # a sample that fails: the per-model route finds which
+                batched = None
+        if batched is not None and all(col in batched for col in wanted):
             for col in wanted:
-                cols[col][i * T:(i + 1) * T] = lr[col]
+                cols[col][rows] = batched[col]
+        else:
+            base = _base_dict(model)
+            for i in good:
+                try:
+                    lr = loads(_sample_model(base, draws, i), driver, grid).columns()
+                except (ModelError, SolveError):
+                    bad[i] = True
+                    continue
+                for col in wanted:
+                    cols[col][i * T:(i + 1) * T] = lr[col]
     out = {}
     for name, how, col, at in responses:
         v = cols[col].reshape(n, T)
