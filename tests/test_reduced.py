@@ -159,3 +159,51 @@ def test_forward_runs_agree_between_routes():
     for col in ("energy.kinetic", "energy.potential", "energy.dissipated", "energy.applied", "force:CD"):
         x, y = a.columns()[col], b.columns()[col]
         assert np.allclose(x, y, rtol=1e-6, atol=1e-6 * np.abs(y).max()), col
+
+
+def test_kernel_workspace_is_bounded_and_reused():
+    # the derivative writes only into its workspace: the exact size gives the same numbers as a
+    # larger one (bit for bit), a shorter one is refused with its status and touches nothing else
+    from aerolink import _kernels as K
+
+    dyn = Dynamics(seed_everything())
+    c = dyn.compiled
+    args = (*c.kernel_args, c.DI, c.IO, c.DF, c.FO)
+    need = c.work.shape[0]
+    y = np.array([0.05, 0.7, 0.0, 0.0])
+    fext = np.array([1.5e3])
+    big = np.full(need + 50, np.nan)
+    out_a, out_b = np.zeros_like(c.out), np.zeros_like(c.out)
+    a = K.derivative(*args, y, fext, -1, out_a, np.full(need, 7.0), np.ones(2, dtype=bool)).copy()
+    b = K.derivative(*args, y, fext, -1, out_b, big, np.zeros(5, dtype=bool)).copy()
+    assert out_a[-1] == -1 and np.array_equal(a, b) and np.array_equal(out_a, out_b)
+    assert np.isfinite(a).all() and a[0] == y[1]
+    out_c = np.zeros_like(c.out)
+    K.derivative(*args, y, fext, -1, out_c, np.zeros(need - 1), np.zeros(2, dtype=bool))
+    assert out_c[-1] == K.SMALL_WORK and not out_c[:-1].any()
+    from aerolink.reduced import SINGULAR
+
+    assert SINGULAR == K.SINGULAR
+
+
+def test_kernel_linear_solve_and_interpolation_match_numpy():
+    # the kernels' own LU with partial pivoting and table interpolation (so that they allocate
+    # nothing) against numpy's
+    from aerolink._kernels import _interp, _lu_solve
+
+    rng = np.random.default_rng(5)
+    for m in range(1, 6):
+        for _ in range(20):
+            A = rng.normal(size=(m, m))
+            r = rng.normal(size=m)
+            K, x = A.copy(), r.copy()
+            assert _lu_solve(K, x, m)
+            assert np.allclose(x, np.linalg.solve(A, r), rtol=1e-10, atol=1e-12)
+    S = np.array([[1.0, 2.0], [2.0, 4.0]])
+    assert not _lu_solve(S.copy(), np.ones(2), 2)
+    xp = np.array([-30.0, -10.0, 0.0, 5.0, 30.0, 0.0, 0.0])      # 5 entries used, padded as in the layout
+    fp = np.array([9e4, 2e4, 1e4, 1e4, -8e4, 0.0, 0.0])
+    xs = np.concatenate([rng.uniform(-40, 40, 200), xp[:5], [-40.0, 40.0]])
+    for x in xs:
+        assert _interp(x, xp, fp, 5) == np.interp(x, xp[:5], fp[:5])
+    assert np.isnan(_interp(np.nan, xp, fp, 5))

@@ -11,6 +11,7 @@ processes load the compiled code from ``__pycache__``.
 """
 import numba
 import numpy as np
+from numba.extending import register_jitable
 
 from . import _layout as layout
 
@@ -74,6 +75,13 @@ def rssr(og, ug, P0, Qx):
     return ur, p0, p1, p2, w0, w1, w2, aa, bb, c0 * c0 + c1 * c1 + c2 * c2 + p0 * p0 + p1 * p1 + p2 * p2
 
 
+@register_jitable
+def run_size(nb, n, nrod, nops):
+    """Length of the float workspace of :func:`run_with` for nb bodies, n coordinates,
+    nrod rods and nops ops."""
+    return 24 * (nb + 1) + n + 3 * nrod + 33 + 2 * nops
+
+
 @numba.njit(cache=True, fastmath=False)
 def run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
         q, qd, qdd, X, V, A, BS, ratio, failed):
@@ -85,38 +93,62 @@ def run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, 
     per sample, each continuing from q_start.  Returns (sample, op) of the
     first dead centre, or (-1, -1); with variants, a variant with no real
     root is marked in failed (N,) and filled with NaN instead."""
+    work = np.empty(run_size(parent.shape[0], q_start.shape[0], L0.shape[1], ops.shape[0]))
+    return run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
+                    q, qd, qdd, X, V, A, BS, ratio, failed, work)
+
+
+@numba.njit(cache=True, fastmath=False)
+def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
+             q, qd, qdd, X, V, A, BS, ratio, failed, work):
+    """:func:`run` on a float workspace of at least :func:`run_size` entries (it allocates
+    nothing; the workspace's contents on entry do not matter)."""
     N = c.shape[0]
     G = pat.shape[0]
     nb = parent.shape[0]
     nops = ops.shape[0]
-    R = np.zeros((nb + 1, 3, 3))
-    t = np.zeros((nb + 1, 3))
-    w = np.zeros((nb + 1, 3))
-    v0 = np.zeros((nb + 1, 3))
-    al = np.zeros((nb + 1, 3))
-    a0 = np.zeros((nb + 1, 3))
+    nrod = L0.shape[1]
+    size = run_size(nb, q_start.shape[0], nrod, nops)
+    for i in range(size):
+        work[i] = 0.0
+    o = 9 * (nb + 1)
+    R = work[0:o].reshape((nb + 1, 3, 3))
+    t = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    o += 3 * (nb + 1)
+    w = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    o += 3 * (nb + 1)
+    v0 = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    o += 3 * (nb + 1)
+    al = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    o += 3 * (nb + 1)
+    a0 = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    o += 3 * (nb + 1)
     for k in range(3):
         R[nb, k, k] = 1.0
-    qprev = q_start.copy()
-    nrod = L0.shape[1]
-    L = np.empty(nrod)
-    Ld = np.empty(nrod)
-    Ldd = np.empty(nrod)
-    ug = np.empty(3)
-    og = np.empty(3)
-    su = np.empty(3)
-    P0 = np.empty(3)
-    Qx = np.empty(3)
-    rot = np.empty((3, 3))
-    tmp = np.empty(3)
-    vQ = np.empty(3)
-    aQ = np.empty(3)
+    qprev = work[o:o + q_start.shape[0]]
+    o += q_start.shape[0]
+    for x in range(q_start.shape[0]):
+        qprev[x] = q_start[x]
+    L = work[o:o + nrod]
+    Ld = work[o + nrod:o + 2 * nrod]
+    Ldd = work[o + 2 * nrod:o + 3 * nrod]
+    o += 3 * nrod
+    ug = work[o:o + 3]
+    og = work[o + 3:o + 6]
+    su = work[o + 6:o + 9]
+    P0 = work[o + 9:o + 12]
+    Qx = work[o + 12:o + 15]
+    tmp = work[o + 15:o + 18]
+    vQ = work[o + 18:o + 21]
+    aQ = work[o + 21:o + 24]
+    rot = work[o + 24:o + 33].reshape((3, 3))
+    o += 33
     # (the sample loop below repeats these helpers' arithmetic inline: through the
     # helpers it runs at 3.2 instead of 2.1 us per sample, measured on the seed)
     # the RSSR terms (a, b) at q_start: a block whose (a, b) turns over between
     # samples has passed through a singular position (a = b = 0, where the two
     # branches cross); the fixed branch sign would jump to the other branch
-    abp = np.zeros((nops, 2))
+    abp = work[o:o + 2 * nops].reshape((nops, 2))
     if G == 1:
         for i in range(nops):
             kind, b, j, pp, qq = ops[i, 0], ops[i, 1], ops[i, 2], ops[i, 4], ops[i, 5]
@@ -439,6 +471,14 @@ def mat(M, v):
 def rotvec_jinv(Rr):
     """The rotation vector theta of a rotation matrix and J_l^-1(theta), the inverse of
     SO(3)'s left Jacobian (d theta = J^-1 d phi for a rotation d phi on the left)."""
+    J = np.empty((3, 3))
+    th = rotvec_jinv_into(Rr, J)
+    return th, J
+
+
+@numba.njit(inline="always")
+def rotvec_jinv_into(Rr, J):
+    """:func:`rotvec_jinv` with J^-1 written into J (3, 3); returns theta."""
     tr = Rr[0, 0] + Rr[1, 1] + Rr[2, 2]
     c = min(1.0, max(-1.0, 0.5 * (tr - 1.0)))
     a = np.arccos(c)
@@ -453,22 +493,35 @@ def rotvec_jinv(Rr):
         if Rr[2, 2] > Rr[i, i]:
             i = 2
         col = (0.5 * (Rr[0, i] + Rr[i, 0]), 0.5 * (Rr[1, i] + Rr[i, 1]), 0.5 * (Rr[2, i] + Rr[i, 2]))
-        lst = [col[0], col[1], col[2]]
-        lst[i] = 0.5 * (Rr[i, i] + 1.0)
-        nrm = np.sqrt(lst[0] ** 2 + lst[1] ** 2 + lst[2] ** 2)
-        k0, k1, k2 = lst[0] / nrm, lst[1] / nrm, lst[2] / nrm
+        l0 = 0.5 * (Rr[0, 0] + 1.0) if i == 0 else col[0]
+        l1 = 0.5 * (Rr[1, 1] + 1.0) if i == 1 else col[1]
+        l2 = 0.5 * (Rr[2, 2] + 1.0) if i == 2 else col[2]
+        nrm = np.sqrt(l0 ** 2 + l1 ** 2 + l2 ** 2)
+        k0, k1, k2 = l0 / nrm, l1 / nrm, l2 / nrm
         if k0 * s0 + k1 * s1 + k2 * s2 < 0.0:
             k0, k1, k2 = -k0, -k1, -k2
         th = (a * k0, a * k1, a * k2)
     else:
         f = a / np.sin(a)
         th = (s0 * f, s1 * f, s2 * f)
-    K = np.zeros((3, 3))
-    K[0, 1], K[0, 2], K[1, 2] = -th[2], th[1], -th[0]
-    K[1, 0], K[2, 0], K[2, 1] = th[2], -th[1], th[0]
     cc = 1.0 / 12.0 + a * a / 720.0 if a < 1e-4 else 1.0 / (a * a) - (1.0 + np.cos(a)) / (2.0 * a * np.sin(a))
-    J = np.eye(3) - 0.5 * K + cc * (K @ K)
-    return th, J
+    for x in range(3):                      # J = I - K / 2 + cc K K, K the skew matrix of theta
+        for y in range(3):
+            kk = _skew(th, x, 0) * _skew(th, 0, y) + _skew(th, x, 1) * _skew(th, 1, y) + _skew(th, x, 2) * _skew(th, 2, y)
+            J[x, y] = ((1.0 if x == y else 0.0) - 0.5 * _skew(th, x, y)) + cc * kk
+    return th
+
+
+@numba.njit(inline="always")
+def _skew(th, x, y):
+    """Entry (x, y) of the skew matrix of th (th x v = K v)."""
+    if x == y:
+        return 0.0
+    if x == 0:
+        return -th[2] if y == 1 else th[1]
+    if x == 1:
+        return th[2] if y == 0 else -th[0]
+    return -th[1] if y == 0 else th[0]
 
 
 @numba.njit(inline="always")
@@ -487,13 +540,75 @@ def _floats(D, O, s, width):
     return D[O[s]:O[s + 1]].reshape(((O[s + 1] - O[s]) // width, width))
 
 
+SMALL_WORK = -7
+"""Status of an evaluation given a workspace shorter than :func:`equations_size` (nothing is done)."""
+SINGULAR = -5
+"""Status of a derivative whose reduced mass matrix (with a held stop's row) is singular."""
+
+
+@register_jitable
+def equations_size(k, n, npx, nb, nops, nrod, nf):
+    """Length of the float workspace of :func:`equations` (k independent coordinates, n
+    coordinates, npx points, nb bodies, nops ops, nrod rods, nf body frames); the flags
+    workspace takes k + 1 entries."""
+    S = k + 1
+    return (3 * S * k + 3 * S * n + 9 * S * npx + 24 * S * nb + S * nops + n + 18 * nf + 6 * nf * S
+            + 15 + 6 * S + 45 + run_size(nb, n, nrod, nops))
+
+
+@register_jitable
+def derivative_size(k, n, npx, nb, nops, nrod, nf):
+    """Length of the float workspace of :func:`derivative`: that of :func:`equations`, then dy/dt
+    and the (k + 1)-square system."""
+    return equations_size(k, n, npx, nb, nops, nrod, nf) + 2 * k + 2 + (k + 1) * (k + 2)
+
+
+@register_jitable
+def sizes(DI, IO):
+    """(k, n, npx, mt, nf) of a model's packed integers (see aerolink._layout)."""
+    return (DI[IO[layout.SIZES]], DI[IO[layout.SIZES] + 1], DI[IO[layout.SIZES] + 2], DI[IO[layout.SIZES] + 3],
+            IO[layout.FRAMES + 1] - IO[layout.FRAMES])
+
+
+@numba.njit(inline="always")
+def _interp(x, xp, fp, m):
+    """numpy.interp of x on the first m entries of the table (xp, fp)."""
+    if m <= 0:
+        return np.nan
+    if m == 1:
+        return fp[0]
+    if x >= xp[m - 1]:
+        return fp[m - 1]
+    if not x >= xp[0]:
+        return fp[0] if x < xp[0] else x                # (NaN stays NaN)
+    lo, hi = 0, m - 1                                    # xp[lo] <= x < xp[hi]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if x >= xp[mid]:
+            lo = mid
+        else:
+            hi = mid
+    if x == xp[lo]:
+        return fp[lo]
+    slope = (fp[lo + 1] - fp[lo]) / (xp[lo + 1] - xp[lo])
+    r = slope * (x - xp[lo]) + fp[lo]
+    if np.isnan(r):
+        r = slope * (x - xp[lo + 1]) + fp[lo + 1]
+        if np.isnan(r) and fp[lo] == fp[lo + 1]:
+            r = fp[lo]
+    return r
+
+
 @numba.njit(cache=True)
-def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, z, zd, fext, out):
+def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, z, zd, fext, out,
+              work, flags):
     """Fill out = [Mr (k*k), Fr (k), KE, PE, damping power, applied power, q (n),
     qdd at zdd = 0 (n), partial rates B^T (k*n)]; q continues from the q in out.
     DI, IO, DF, FO: the model's parameters in the sections of aerolink._layout.
-    Returns -1, or the op index of a dead centre."""
-    k, n, npx, mt = DI[IO[layout.SIZES]], DI[IO[layout.SIZES] + 1], DI[IO[layout.SIZES] + 2], DI[IO[layout.SIZES] + 3]
+    work: floats, at least :func:`equations_size`; flags: booleans, at least k + 1 (their
+    contents on entry do not matter; nothing is allocated).
+    Returns -1, the op index of a dead centre, or SMALL_WORK."""
+    k, n, npx, mt, nf = sizes(DI, IO)
     fb = _ints(DI, IO, layout.FRAMES, 1)[:, 0]
     spi = _ints(DI, IO, layout.SPRINGS_I, 2)
     tsi = _ints(DI, IO, layout.TORSIONS_I, 1)[:, 0]
@@ -501,7 +616,7 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     stn = _ints(DI, IO, layout.TABLE_LENGTHS, 1)[:, 0]
     ldi = _ints(DI, IO, layout.LOADS_I, 3)
     bui = _ints(DI, IO, layout.BUSHINGS_I, 2)
-    nf, ns, nt, nsf, nl, nbu = fb.shape[0], spi.shape[0], tsi.shape[0], sfi.shape[0], ldi.shape[0], bui.shape[0]
+    ns, nt, nsf, nl, nbu = spi.shape[0], tsi.shape[0], sfi.shape[0], ldi.shape[0], bui.shape[0]
     unit = DF[FO[layout.GLOBALS]]
     g = (DF[FO[layout.GLOBALS] + 1], DF[FO[layout.GLOBALS] + 2], DF[FO[layout.GLOBALS] + 3])
     mass = _floats(DF, FO, layout.MASSES, 1)[:, 0]
@@ -518,9 +633,53 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     buf = _floats(DF, FO, layout.BUSHINGS_F, 75)
 
     S = k + 1                       # sample 0: the actual rates; sample 1 + j: unit rate of z_j
-    c = np.empty((S, k))
-    cd = np.zeros((S, k))
-    cdd = np.zeros((S, k))
+    nb, nops, nrod = parent.shape[0], ops.shape[0], L0.shape[1]
+    if work.shape[0] < equations_size(k, n, npx, nb, nops, nrod, nf) or flags.shape[0] < S:
+        return SMALL_WORK
+    rw = equations_size(k, n, npx, nb, nops, nrod, nf) - run_size(nb, n, nrod, nops)
+    for i in range(rw):             # (run_with clears its own part)
+        work[i] = 0.0
+    for i in range(S):
+        flags[i] = False
+    c = work[0:S * k].reshape((S, k))
+    cd = work[S * k:2 * S * k].reshape((S, k))
+    cdd = work[2 * S * k:3 * S * k].reshape((S, k))
+    o = 3 * S * k
+    q = work[o:o + S * n].reshape((S, n))
+    qd = work[o + S * n:o + 2 * S * n].reshape((S, n))
+    qdd = work[o + 2 * S * n:o + 3 * S * n].reshape((S, n))
+    o += 3 * S * n
+    X = work[o:o + 3 * S * npx].reshape((S, npx, 3))
+    V = work[o + 3 * S * npx:o + 6 * S * npx].reshape((S, npx, 3))
+    A = work[o + 6 * S * npx:o + 9 * S * npx].reshape((S, npx, 3))
+    o += 9 * S * npx
+    BS = work[o:o + 24 * S * nb].reshape((S, nb, 24))
+    o += 24 * S * nb
+    ratio = work[o:o + S * nops].reshape((S, nops))
+    o += S * nops
+    q_start = work[o:o + n]
+    o += n
+    R = work[o:o + 9 * nf].reshape((nf, 3, 3))
+    o += 9 * nf
+    W = work[o:o + 3 * nf * S].reshape((nf, S, 3))
+    o += 3 * nf * S
+    VC = work[o:o + 3 * nf * S].reshape((nf, S, 3))
+    o += 3 * nf * S
+    AL = work[o:o + 3 * nf].reshape((nf, 3))
+    XC = work[o + 3 * nf:o + 6 * nf].reshape((nf, 3))
+    AC = work[o + 6 * nf:o + 9 * nf].reshape((nf, 3))
+    o += 9 * nf
+    Ig = work[o:o + 9].reshape((3, 3))
+    x6 = work[o + 9:o + 15]
+    o += 15
+    xd = work[o:o + 6 * S].reshape((S, 6))
+    o += 6 * S
+    Ra = work[o:o + 9].reshape((3, 3))
+    Rb = work[o + 9:o + 18].reshape((3, 3))
+    RaT = work[o + 18:o + 27].reshape((3, 3))
+    Rr = work[o + 27:o + 36].reshape((3, 3))
+    Jinv = work[o + 36:o + 45].reshape((3, 3))
+    o += 45
     for s in range(S):
         for j in range(k):
             c[s, j] = z[j]
@@ -528,21 +687,37 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
             cd[s, s - 1] = 1.0
     for j in range(k):
         cd[0, j] = zd[j]
-    q = np.zeros((S, n))
-    qd = np.zeros((S, n))
-    qdd = np.zeros((S, n))
-    X = np.zeros((S, npx, 3))
-    V = np.zeros((S, npx, 3))
-    A = np.zeros((S, npx, 3))
-    BS = np.zeros((S, parent.shape[0], 24))
-    ratio = np.zeros((S, ops.shape[0]))
-    failed = np.zeros(S, dtype=np.bool_)
     qo = k * k + k + 4
-    q_start = out[qo:qo + n].copy()
-    sample, op = run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
-                     q, qd, qdd, X, V, A, BS, ratio, failed)
-    if sample >= 0:
-        return op
+    for x in range(n):
+        q_start[x] = out[qo + x]
+    if k == 1:
+        # one sample, at the unit rate (sample 1); sample 0, at the rate zd, follows from it: the
+        # rates are linear in zd and the accelerations at zdd = 0 homogeneous quadratic
+        sample, op = run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod,
+                              c[1:].reshape((1, 1)), cd[1:].reshape((1, 1)), cdd[1:].reshape((1, 1)), q_start,
+                              q[1:].reshape((1, n)), qd[1:].reshape((1, n)), qdd[1:].reshape((1, n)),
+                              X[1:].reshape((1, npx, 3)), V[1:].reshape((1, npx, 3)), A[1:].reshape((1, npx, 3)),
+                              BS[1:].reshape((1, nb, 24)), ratio[1:].reshape((1, nops)), flags[1:2], work[o:])
+        if sample >= 0:
+            return op
+        r1, r2 = zd[0], zd[0] * zd[0]
+        for x in range(n):
+            q[0, x], qd[0, x], qdd[0, x] = q[1, x], r1 * qd[1, x], r2 * qdd[1, x]
+        for p in range(npx):
+            for x in range(3):
+                X[0, p, x], V[0, p, x], A[0, p, x] = X[1, p, x], r1 * V[1, p, x], r2 * A[1, p, x]
+        for b in range(nb):
+            for x in range(12):
+                BS[0, b, x] = BS[1, b, x]
+            for x in range(12, 18):
+                BS[0, b, x] = r1 * BS[1, b, x]
+            for x in range(18, 24):
+                BS[0, b, x] = r2 * BS[1, b, x]
+    else:
+        sample, op = run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd,
+                              q_start, q, qd, qdd, X, V, A, BS, ratio, flags, work[o:])
+        if sample >= 0:
+            return op
     Mr = out[0:k * k].reshape((k, k))
     Fr = out[k * k:k * k + k]
     for i in range(k * k + k + 4):
@@ -550,12 +725,6 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     KE = PE = Pd = Pa = 0.0
     # body frames: rotation, angular velocity per sample, angular acceleration at zdd = 0,
     # and the centre of mass: position, velocity per sample, acceleration at zdd = 0
-    R = np.empty((nf, 3, 3))
-    W = np.empty((nf, S, 3))
-    AL = np.empty((nf, 3))
-    XC = np.empty((nf, 3))
-    VC = np.empty((nf, S, 3))
-    AC = np.empty((nf, 3))
     for f in range(nf):
         b = fb[f]
         for x in range(3):
@@ -575,7 +744,6 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
         for x in range(3):
             AC[f, x] = BS[0, b, 21 + x] + ax[x] + wv[x]
     # inertia and gravity
-    Ig = np.empty((3, 3))
     for f in range(nf):
         m = mass[f]
         if m == 0.0:
@@ -635,7 +803,7 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
         sg, a, bcoef, to_model = sff[e_, 0], sff[e_, 1], sff[e_, 2], sff[e_, 3]
         delta = sg * q[0, jc] * to_model
         if kind == 1:
-            H = np.interp(delta, stx[e_, :stn[e_]], sty[e_, :stn[e_]])
+            H = _interp(delta, stx[e_], sty[e_], stn[e_])
         else:
             H = a + bcoef * delta
         u = (su0[e_, 0], su0[e_, 1], su0[e_, 2])
@@ -660,13 +828,12 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
             Fr[j] += P
             Pa += P * zd[j]
     # bushings: f = K x + C dx/dt on x = (u, theta) of B relative to A, in A's axes
-    x6 = np.empty(6)
-    xd = np.empty((S, 6))
     for e_ in range(nbu):
         ia, ib = bui[e_, 0], bui[e_, 1]
         P = (buf[e_, 0], buf[e_, 1], buf[e_, 2])
-        Ra = np.eye(3)
-        Rb = np.eye(3)
+        for x in range(3):
+            for y in range(3):
+                Ra[x, y] = Rb[x, y] = 1.0 if x == y else 0.0
         ta = (0.0, 0.0, 0.0)
         tb = (0.0, 0.0, 0.0)
         if ia >= 0:
@@ -682,9 +849,14 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
         pa_, pb_ = mat(Ra, P), mat(Rb, P)
         xa = (pa_[0] + ta[0], pa_[1] + ta[1], pa_[2] + ta[2])
         xb = (pb_[0] + tb[0], pb_[1] + tb[1], pb_[2] + tb[2])
-        RaT = Ra.T.copy()
+        for x in range(3):
+            for y in range(3):
+                RaT[x, y] = Ra[y, x]
+        for x in range(3):
+            for y in range(3):
+                Rr[x, y] = RaT[x, 0] * Rb[0, y] + RaT[x, 1] * Rb[1, y] + RaT[x, 2] * Rb[2, y]
         u = mat(RaT, (xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]))
-        th, Jinv = rotvec_jinv(RaT @ Rb)
+        th = rotvec_jinv_into(Rr, Jinv)
         for i in range(3):
             x6[i] = u[i]
             x6[3 + i] = th[i]
@@ -727,40 +899,87 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     return -1
 
 
+@numba.njit(inline="always")
+def _lu_solve(K, r, m):
+    """Solve K x = r (the leading m x m of K; both overwritten, x in r) by LU with partial
+    pivoting (the first largest pivot, as LAPACK's dgesv).  False for a singular K."""
+    for col in range(m):
+        p = col
+        best = abs(K[col, col])
+        for i in range(col + 1, m):
+            if abs(K[i, col]) > best:
+                best = abs(K[i, col])
+                p = i
+        if not best > 0.0:
+            return False
+        if p != col:
+            for j in range(m):
+                K[col, j], K[p, j] = K[p, j], K[col, j]
+            r[col], r[p] = r[p], r[col]
+        inv = 1.0 / K[col, col]
+        for i in range(col + 1, m):
+            f = K[i, col] * inv
+            K[i, col] = f
+            for j in range(col + 1, m):
+                K[i, j] -= f * K[col, j]
+            r[i] -= f * r[col]
+    for i in range(m - 1, -1, -1):
+        acc = r[i]
+        for j in range(i + 1, m):
+            acc -= K[i, j] * r[j]
+        r[i] = acc / K[i, i]
+    return True
+
+
 @numba.njit(cache=True)
-def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, y, fext, held, out):
+def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, y, fext, held, out,
+               work, flags):
     """dy/dt of y = [z, zd, dissipated, applied] (k + k + 2), out as in equations,
-    and its last entry: -1 or the op of a dead centre.  held >= 0: the
-    coordinate held at a stop (a Lagrange multiplier keeps its rate zero; the
-    multiplier, the stop's generalized force along that coordinate, is out[-2])."""
-    k, n = DI[IO[layout.SIZES]], DI[IO[layout.SIZES] + 1]
-    z = y[:k].copy()
-    zd = y[k:2 * k].copy()
-    yd = np.zeros(2 * k + 2)
-    status = equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, z, zd,
-                       fext, out)
-    out[out.shape[0] - 1] = status
-    if status >= 0:
+    and its last entry: -1, the op of a dead centre, SINGULAR or SMALL_WORK.  held >= 0:
+    the coordinate held at a stop (a Lagrange multiplier keeps its rate zero; the
+    multiplier, the stop's generalized force along that coordinate, is out[-2]).
+    work: floats, at least :func:`derivative_size`; flags as in equations.  The result is a
+    view of work (valid until the next call); nothing is allocated."""
+    k, n, npx, _, nf = sizes(DI, IO)
+    last = out.shape[0] - 1
+    nb, nops, nrod = parent.shape[0], ops.shape[0], L0.shape[1]
+    if work.shape[0] < derivative_size(k, n, npx, nb, nops, nrod, nf):
+        out[last] = SMALL_WORK
+        return work[0:0]
+    o = equations_size(k, n, npx, nb, nops, nrod, nf)
+    yd = work[o:o + 2 * k + 2]
+    o += 2 * k + 2
+    for i in range(2 * k + 2):
+        yd[i] = 0.0
+    status = equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, y[:k],
+                       y[k:2 * k], fext, out, work, flags)
+    out[last] = status
+    if status != -1:
         return yd
     qo = k * k + k + 4
     m = k + 1 if held >= 0 else k
-    K = np.zeros((m, m))
-    r = np.zeros(m)
+    K = work[o:o + m * m].reshape((m, m))
+    x = work[o + (k + 1) * (k + 1):o + (k + 1) * (k + 1) + m]
+    for i in range(m):
+        x[i] = 0.0
+        for j in range(m):
+            K[i, j] = 0.0
     for i in range(k):
-        r[i] = out[k * k + i]
+        x[i] = out[k * k + i]
         for j in range(k):
             K[i, j] = out[i * k + j]
     if held >= 0:
         for i in range(k):
             K[i, k] = K[k, i] = out[qo + 2 * n + i * n + held]
-        r[k] = -out[qo + n + held]
+        x[k] = -out[qo + n + held]
     if m == 1:
-        x = r / K[0, 0]
-    else:
-        x = np.linalg.solve(K, r)
-    out[out.shape[0] - 2] = -x[k] if held >= 0 else 0.0     # the stop's force along the held coordinate
+        x[0] = x[0] / K[0, 0]
+    elif not _lu_solve(K, x, m):
+        out[last] = SINGULAR
+        return yd
+    out[last - 1] = -x[k] if held >= 0 else 0.0     # the stop's force along the held coordinate
     for i in range(k):
-        yd[i] = zd[i]
+        yd[i] = y[k + i]
         yd[k + i] = x[i]
     yd[2 * k] = out[k * k + k + 2]
     yd[2 * k + 1] = out[k * k + k + 3]

@@ -16,7 +16,9 @@ one before (across stages and steps):
 
 1. ``k1 = f(y)``, ``k2 = f(y + (0.5 h) k1)``, ``k3 = f(y + (0.5 h) k2)``,
    ``k4 = f(y + h k3)`` and ``y' = y + (h / 6) (((k1 + 2 k2) + 2 k3) + k4)``,
-   entry by entry in that order.
+   entry by entry in that order.  k1 is the previous step's last evaluation where
+   that was of the same state at the same efforts and held stop (the same numbers,
+   not computed twice).
 2. A dead centre at any evaluation (its status >= 0) fails the step, and the
    state stays where it was.
 3. The joint stops, in the order of :func:`aerolink.forward._stops`, after
@@ -46,7 +48,7 @@ import numba
 import numpy as np
 
 from . import _layout as layout
-from ._kernels import derivative
+from ._kernels import SINGULAR, derivative
 from ._schema import real_array
 from .errors import ModelError, SolveError
 from .tables import ColumnTable
@@ -74,12 +76,16 @@ def _twice_kinetic(out, ys, k):
 @numba.njit(cache=True)
 def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
              y, fx, h, nsteps, every, stop_j, stop_bound, stop_side, stop_e, stop_stick, held, middles, switch,
-             ys, bj, w, M, out, saved, Y, OUT):
+             ys, bj, w, M, stages, memo, kfx, out, saved, work, flags, Y, OUT):
     """Advance y by nsteps steps of h (see the module docstring); fx (3, k): the efforts at a
     step's start, middle and end; held (1,): the stop the state rests on (-1: none), carried
     from step to step; every > 0: y and out after each every-th step into the rows of Y and OUT.
-    Returns (steps done, status: -1, the op of a dead centre, FAILED_CHART, FAILED_STOP or
-    FAILED_FINITE); out then holds the evaluation of y, saved a copy of it."""
+    ys, bj, w, M, stages (4, 2k + 2), work and flags: workspace (nothing is allocated).
+    memo (1,): 1 where stages[0] holds f(y) at the efforts kfx (k,) and the held stop, as the
+    last step's final evaluation leaves it (a step's first stage is then that evaluation).
+    Returns (steps done, status: -1, the op of a dead centre, FAILED_CHART, FAILED_STOP,
+    FAILED_FINITE or aerolink._kernels.SINGULAR); out then holds the evaluation of y, saved a
+    copy of it."""
     k, n = DI[IO[layout.SIZES]], DI[IO[layout.SIZES] + 1]
     m = 2 * k + 2
     nout = out.shape[0]
@@ -89,16 +95,18 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
     half = 0.5 * h
     h6 = h / 6.0
     rec = 0
-    k1 = np.zeros(m)
-    k2 = np.zeros(m)
-    k3 = np.zeros(m)
-    k4 = np.zeros(m)
+    k1, k2, k3, k4 = stages[0], stages[1], stages[2], stages[3]
     for step in range(nsteps):
         hs = held[0]
         hj = stop_j[hs] if hs >= 0 else -1
         status = -1
         for stage in range(5):
             if stage == 0:
+                reuse = memo[0] == 1
+                for i in range(k):
+                    reuse = reuse and fx[0, i] == kfx[i]
+                if reuse:                        # k1 = f(y) and out its evaluation already
+                    continue
                 for i in range(m):
                     ys[i] = y[i]
             elif stage == 1:
@@ -115,9 +123,9 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                     ys[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             row = 0 if stage == 0 else (1 if stage < 3 else 2)
             d = derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
-                           ys, fx[row], hj, out)
+                           ys, fx[row], hj, out, work, flags)
             status = int(out[last])
-            if status >= 0:
+            if status != -1:
                 break
             if stage == 0:
                 k1[:] = d
@@ -129,6 +137,7 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 k4[:] = d
             else:
                 k1[:] = d                        # the rates at the new state (k1 is free now)
+        final = hj                               # the held coordinate of the last evaluation
         for i in range(m):
             if status == -1 and not np.isfinite(ys[i]):
                 status = FAILED_FINITE
@@ -194,8 +203,10 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
             ys[2 * k] += 0.5 * before - 0.5 * after
             if e == 0.0:
                 hs = fired                       # too slow to rebound: it rests on the stop
-            derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
-                       ys, fx[2], stop_j[hs] if hs >= 0 else -1, out)
+            final = stop_j[hs] if hs >= 0 else -1
+            d = derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
+                           ys, fx[2], final, out, work, flags)
+            k1[:] = d
             status = int(out[last])
         if status == -1:
             for c in range(middles.shape[0]):
@@ -204,8 +215,12 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
         if status != -1:
             for i in range(nout):                # back to the last good state's evaluation
                 out[i] = saved[i]
+            memo[0] = 0
             return step, status
         held[0] = hs
+        memo[0] = 1 if final == (stop_j[hs] if hs >= 0 else -1) else 0
+        for i in range(k):
+            kfx[i] = fx[2, i]
         for i in range(m):
             y[i] = ys[i]
         for i in range(nout):
@@ -303,6 +318,8 @@ class RealTime:
         self.y = np.zeros(2 * k + 2)
         self._ys = np.zeros(2 * k + 2)
         self._bj, self._w, self._M = np.zeros(k), np.zeros(k), np.zeros((k, k))
+        self._stages = np.zeros((4, 2 * k + 2))
+        self._memo, self._kfx = np.zeros(1, dtype=np.int64), np.zeros(k)
         self._saved = np.zeros_like(c.out)
         self._noY, self._noOUT = np.zeros((0, 2 * k + 2)), np.zeros((0, c.out.shape[0]))
         self._input = np.zeros(k)
@@ -328,6 +345,7 @@ class RealTime:
         if isinstance(name, str) and name.startswith("scale:") and name[6:] in self._surfaces:
             idx = self._surfaces[name[6:]]
             self._DF[idx] = self._base[idx] * v
+            self._memo[0] = 0                    # the last evaluation is not that of the new scale
         elif name in self._drivers:
             self._input[self.dyn.cm.driver_names.index(name)] = v
         else:
@@ -354,11 +372,13 @@ class RealTime:
         y = np.concatenate([z0, zd0, [0.0, 0.0]])
         c.out[:] = 0.0                          # the kinematics starts from the design position
         fext = self._input + self.dyn.force_laws(0.0) if self._laws else self._input.copy()
-        derivative(*c.kernel_args, c.DI, c.IO, self._DF, c.FO, y, fext, -1, c.out)
+        derivative(*c.kernel_args, c.DI, c.IO, self._DF, c.FO, y, fext, -1, c.out, c.work, c.flags)
         try:
             if c.status >= 0:
                 raise dyn._dead_centre(c.status, z0)
             dyn.check_mass(c.Mr)
+            if c.status == SINGULAR:
+                raise SolveError("the reduced mass matrix is singular at the initial state")
             for j, bound, side, _, where in self._stops:
                 if side * (c.q[j] - bound) > 1e-12 * max(1.0, abs(bound)):
                     raise ModelError(where, "the initial position is beyond this stop")
@@ -367,6 +387,7 @@ class RealTime:
             raise
         self.y[:], self._saved[:] = y, c.out
         self._held[0] = -1
+        self._memo[0] = 0
         self.steps = 0
 
     @property
@@ -427,7 +448,9 @@ class RealTime:
         done, status = _advance(*c.kernel_args, c.DI, c.IO, self._DF, c.FO, self.y, self._fx, self.dt, n, every,
                                 self._stop_j, self._stop_bound, self._stop_side, self._stop_e, self._stop_stick,
                                 self._held, self._middles,
-                                self._switch, self._ys, self._bj, self._w, self._M, c.out, self._saved, Y, OUT)
+                                self._switch, self._ys, self._bj, self._w, self._M, self._stages, self._memo, self._kfx,
+                                c.out, self._saved,
+                                c.work, c.flags, Y, OUT)
         self.steps += done
         if status == -1:
             return
@@ -439,6 +462,9 @@ class RealTime:
         if status == FAILED_STOP:
             raise SolveError(f"fixed-step dynamics stopped at {at}: a stop is hit while another holds, or the "
                              "reduced mass matrix is not positive definite at the impact", at=self.time)
+        if status == SINGULAR:
+            raise SolveError(f"fixed-step dynamics stopped at {at}: the reduced mass matrix is singular",
+                             at=self.time)
         if status == FAILED_FINITE:
             raise SolveError(f"fixed-step dynamics stopped at {at}: the state is not finite after the step (an "
                              "effort or a stiffness far too large for the step)", at=self.time)

@@ -27,17 +27,23 @@ import numpy as np
 
 from . import _layout as layout
 from .elements import KINDS as ELEMENT_KINDS
+from .errors import SolveError
 from .statics import surface_signs
+
+
+SINGULAR = -5
+"""The status of a derivative whose system is singular (aerolink._kernels.SINGULAR; here so
+that importing this module does not import numba)."""
 
 
 @functools.cache
 def _compiled():
     from ._compile import watch
-    from ._kernels import derivative, equations
+    from ._kernels import derivative, derivative_size, equations
 
     watch()
 
-    return equations, derivative
+    return equations, derivative, derivative_size
 
 
 class Compiled:
@@ -48,7 +54,8 @@ class Compiled:
     After ``status = self(z, zd, fext)`` (status -1, or the op index of a dead
     centre) or :meth:`derivative`: ``Mr`` (k, k), ``Fr`` (k,), ``kinetic``, ``potential``,
     ``damping_power``, ``applied_power``, ``q`` (n,), ``b`` (n,, qdd at zdd = 0)
-    and ``B`` (n, k), all views of one buffer, valid until the next call.
+    and ``B`` (n, k), all views of one buffer, valid until the next call.  ``work`` and
+    ``flags`` are the kernels' workspace (they allocate nothing).
     """
 
     @classmethod
@@ -133,7 +140,10 @@ class Compiled:
         self.q = self.out[o + 4:o + 4 + n]
         self.b = self.out[o + 4 + n:o + 4 + 2 * n]
         self.B = self.out[o + 4 + 2 * n:o + 4 + 2 * n + k * n].reshape(k, n).T
-        self._fn, self._derivative = _compiled()
+        self._fn, self._derivative, size = _compiled()
+        ops, parent, L0 = self.kernel_args[0], self.kernel_args[2], self.kernel_args[9]
+        self.work = np.zeros(size(k, n, npt, parent.shape[0], ops.shape[0], L0.shape[1], len(fb)))
+        self.flags = np.zeros(k + 1, dtype=bool)
 
     @property
     def energies(self):
@@ -142,13 +152,19 @@ class Compiled:
         return tuple(float(x) for x in self.out[o:o + 4])
 
     def __call__(self, z, zd, fext) -> int:
-        return self._fn(*self.kernel_args, self.DI, self.IO, self.DF, self.FO, z, zd, fext, self.out)
+        return self._fn(*self.kernel_args, self.DI, self.IO, self.DF, self.FO, z, zd, fext, self.out, self.work,
+                        self.flags)
 
     def derivative(self, y, fext, held: int = -1) -> np.ndarray:
         """dy/dt of the state y = [z, zd, dissipated, applied]; afterwards ``status``
         (-1, or the op index of a dead centre), ``multiplier`` (with a held coordinate)
-        and the views above are those of y."""
-        return self._derivative(*self.kernel_args, self.DI, self.IO, self.DF, self.FO, y, fext, held, self.out)
+        and the views above are those of y.  SolveError where the reduced mass matrix (with
+        the held coordinate's row) is singular."""
+        yd = self._derivative(*self.kernel_args, self.DI, self.IO, self.DF, self.FO, y, fext, held, self.out,
+                              self.work, self.flags).copy()
+        if self.status == SINGULAR:
+            raise SolveError("the reduced mass matrix is singular: a released coordinate moves no mass")
+        return yd
 
     @property
     def status(self) -> int:
