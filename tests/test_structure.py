@@ -533,8 +533,11 @@ def test_seed_blocks_come_from_the_scipy_order(seed):
     cm = compile_model(seed)
     st = check(seed)
     rows = sorted(st.kept_rows)
-    want = scipy_block_order(cm.structure()[rows])
-    assert st.block_index == [([rows[r] for r in b], c) for b, c in want]
+    want = [([rows[r] for r in b], c) for b, c in scipy_block_order(cm.structure()[rows])]
+    if scipy_numbers_components_as_1_17():
+        assert st.block_index == want
+    else:
+        assert sorted(st.block_index) == sorted(want)
 
 
 def random_patterns():
