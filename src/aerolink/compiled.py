@@ -135,14 +135,12 @@ class CompiledModel:
         return len(self.rows)
 
     # ---- tree kinematics -------------------------------------------------------
-    def frames(self, q, axes=None):
+    def frames(self, q):
         """Body rotations and translations, and joint axes as spatial vectors.
 
         Parameters
         ----------
         q : (N, n) array, rad or length
-        axes : {body index: (N, 3) unit axis} joint axes that differ from the design's
-            in each configuration (a design study's varied axes); default none
 
         Returns
         -------
@@ -161,13 +159,9 @@ class CompiledModel:
             p = self.body_parent[b]
             Rp, tp = R[:, p], t[:, p]
             u, o, j = self.joint_axis[b], self.joint_origin[b], self.body_coord[b]
-            k = self.joint_skew[b]
-            if axes is not None and b in axes:
-                u = axes[b]
-                k = (skew(u), skew(u) @ skew(u))
             kind = self.body_joint[b]
             if kind == REVOLUTE:
-                rot = rotation_skew(*k, q[:, j])
+                rot = rotation_skew(*self.joint_skew[b], q[:, j])
                 R[:, b] = Rp @ rot
                 t[:, b] = tp + _mv(Rp, o - _mv(rot, o))
                 ug = _mv(Rp, u)
@@ -325,14 +319,13 @@ class CompiledModel:
         J = np.zeros((q.shape[0], self.m, self.n))
         w, v = S[..., :3], S[..., 3:]                                  # (N, n, 3) each
         if len(self.rod_names):
-            # d.(dX_P/dq_j) = d.(w_j x X_P + v_j) = w_j.(X_P x d) + v_j.d over the joints moving P
+            # d.(dX_P/dq_j) = d.(w_j x X_P + v_j) = w_j.(X_P x d) + v_j.d over the joints moving P,
+            # and X_P x d = X_Q x d = X_Q x X_P: the rod's line (d, X_Q x X_P) on each joint's screw
             p, r = self.rod_points[:, 0], self.rod_points[:, 1]
             d = X[:, p] - X[:, r]
-            vd = np.einsum("Nji,Nri->Nrj", v, d)
-            at_p = np.einsum("Nji,Nri->Nrj", w, np.cross(X[:, p], d)) + vd
-            at_r = np.einsum("Nji,Nri->Nrj", w, np.cross(X[:, r], d)) + vd
-            anc = self.ancestors[self.point_body]
-            J[:, self.rod_row] = (at_p * anc[p] - at_r * anc[r]) / self.rod_nominal[:, None]
+            line = np.cross(X[:, r], X[:, p]) @ np.swapaxes(w, 1, 2) + d @ np.swapaxes(v, 1, 2)    # (N, nr, n)
+            anc = self.ancestors[self.point_body].astype(float)
+            J[:, self.rod_row] = line * ((anc[p] - anc[r]) / self.rod_nominal[:, None])
         pts = np.concatenate([self.sph_points.ravel(), self.line_points.ravel()]).astype(int)
         JX = {}
         if len(pts):                     # dX/dq (N, 3, n) of the few points of coincidences and lines

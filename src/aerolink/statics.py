@@ -344,9 +344,45 @@ def rest_configuration(kin: Kinematics, r: KinematicsResult, design: Design | No
     point positions."""
     cm = kin.cm
     q = r.q * np.where(cm.is_angle, kin.model.angle_scale(), 1.0)
-    R, t, S = cm.frames(q, None if design is None else design.axes)
+    R, t, S = _frames(cm, q, {} if design is None else design.axes)
     X = np.asarray(r.X, dtype=float)
     return Configuration(q, np.zeros_like(q), R, t, S, X, np.zeros_like(X), np.zeros((len(q), len(cm.body_names) + 1, 6)))
+
+
+def _frames(cm, q, axes: dict):
+    """CompiledModel.frames (R, t, S) of coordinates q (N, n), with the unit joint axes
+    `axes` {body index: (N, 3)} in place of the design's: the same tree walk laid out
+    with the rows last, so that each operation runs along all N rows at once (a few
+    times faster for the many rows of a study); equal to CompiledModel.frames on the
+    design axes to rounding."""
+    from .joints import PRISMATIC, REVOLUTE
+    from .rotations import skew
+
+    N, nb = q.shape[0], len(cm.body_names)
+    qT = np.ascontiguousarray(np.transpose(q))                  # (n, N)
+    R, t, S = np.empty((nb + 1, 3, 3, N)), np.empty((nb + 1, 3, N)), np.zeros((cm.n, 6, N))
+    R[-1], t[-1] = np.eye(3)[..., None], 0.0
+    mv = lambda A, x: np.einsum("ijN,jN->iN", A, x) if x.shape[-1] == N else (A * x[None, :, 0, None]).sum(1)
+    for b in range(nb):
+        p, j, kind = cm.body_parent[b], cm.body_coord[b], cm.body_joint[b]
+        o = cm.joint_origin[b][:, None]
+        u = np.transpose(axes[b]) if b in axes else cm.joint_axis[b][:, None]       # (3, N) or (3, 1)
+        ug = u if p < 0 else mv(R[p], u)
+        if kind == REVOLUTE:
+            k = np.moveaxis(skew(np.transpose(u)), 0, -1)                             # (3, 3, N or 1)
+            rot = np.eye(3)[..., None] + np.sin(qT[j]) * k + (1.0 - np.cos(qT[j])) * np.einsum("ijN,jkN->ikN", k, k)
+            shift = o - mv(rot, o)                                                    # o - rot o
+            R[b] = rot if p < 0 else np.einsum("ijN,jkN->ikN", R[p], rot)
+            t[b] = shift if p < 0 else t[p] + mv(R[p], shift)
+            og = o if p < 0 else mv(R[p], np.broadcast_to(o, (3, N))) + t[p]
+            S[j, :3] = ug
+            S[j, 3:] = np.cross(og, ug, axis=0)
+        elif kind == PRISMATIC:
+            R[b], t[b] = R[p], t[p] + ug * qT[j]
+            S[j, 3:] = ug
+        else:
+            R[b], t[b] = R[p], t[p]
+    return np.moveaxis(R, -1, 0), np.moveaxis(t, -1, 0), np.moveaxis(S, -1, 0)
 
 
 def solve_with_cables(kin: Kinematics, r: KinematicsResult, st: Configuration, wrenches, lock=None, carried=None):
@@ -422,7 +458,7 @@ def applied_wrenches(kin: Kinematics, q, S, driver_values: dict, signs: dict | N
 def generalized_forces(cm, X, S, wrenches) -> np.ndarray:
     """Generalized forces (N, n) of Wrenches (a point index, an (N, 3) position, or
     None for a pure torque) at positions X (N, np, 3), axes S (N, n, 6)."""
-    return _generalized(cm, S, _stack(X, wrenches, S.shape[0]))
+    return _generalized(cm, S, _sums(len(cm.body_names), _stack(X, wrenches, S.shape[0])))
 
 
 class _Stack(NamedTuple):
@@ -436,6 +472,13 @@ class _Stack(NamedTuple):
     F: np.ndarray
     M: np.ndarray
     located: np.ndarray
+
+
+def _cross(a, b):
+    """np.cross of (..., 3) arrays, written out (a few times faster on many short rows)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def _stack(X, wrenches, N: int) -> _Stack:
@@ -453,26 +496,31 @@ def _stack(X, wrenches, N: int) -> _Stack:
     if not body:
         return _Stack(np.zeros(0, dtype=int), np.zeros((N, 0, 3)), np.zeros((N, 0, 3)), np.zeros(0, dtype=bool))
     F = np.stack(F, 1)
-    return _Stack(np.array(body), F, np.stack(T, 1) + np.cross(np.stack(at, 1), F), np.array(located))
+    return _Stack(np.array(body), F, np.stack(T, 1) + _cross(np.stack(at, 1), F), np.array(located))
 
 
 def _forces(body, at, F) -> _Stack:
     """The _Stack of forces F (N, k, 3) at positions `at` (N, k, 3) on bodies `body` (k,)."""
     body = np.asarray(body, dtype=int)
     on = body >= 0
-    return _Stack(body[on], F[:, on], np.cross(at[:, on], F[:, on]), np.ones(int(on.sum()), dtype=bool))
+    return _Stack(body[on], F[:, on], _cross(at[:, on], F[:, on]), np.ones(int(on.sum()), dtype=bool))
 
 
-def _join(*stacks: _Stack) -> _Stack:
-    return _Stack(*(np.concatenate(parts, axis=1 if k in (1, 2) else 0) for k, parts in enumerate(zip(*stacks))))
+def _sums(nb: int, w: _Stack) -> np.ndarray:
+    """(N, nb, 9) per body, the sums of the _Stack's forces (0:3), of its located forces
+    (3:6) and of its moments about the global origin (6:9)."""
+    G = np.concatenate([w.F, w.F * w.located[None, :, None], w.M], axis=2)          # (N, W, 9)
+    onehot = np.zeros((len(w.body), nb))
+    onehot[np.arange(len(w.body)), w.body] = 1.0
+    return np.swapaxes(np.swapaxes(G, 1, 2) @ onehot, 1, 2)
 
 
-def _generalized(cm, S, w: _Stack) -> np.ndarray:
-    """Generalized forces (N, n) of a _Stack at joint axes S (N, n, 6): each force and
-    moment on the joints that move its body, Q_j = v_j . F + w_j . M."""
-    A = cm.ancestors[w.body].astype(float)                              # (W, n)
-    Fl = np.swapaxes(w.F * w.located[None, :, None], 1, 2) @ A          # (N, 3, n)
-    return np.einsum("Nin,Nni->Nn", Fl, S[..., 3:]) + np.einsum("Nin,Nni->Nn", np.swapaxes(w.M, 1, 2) @ A, S[..., :3])
+def _generalized(cm, S, P) -> np.ndarray:
+    """Generalized forces (N, n) of the per-body sums P (N, nb, 9) (`_sums`) at joint
+    axes S (N, n, 6): each body's located force and moment on the joints that move it,
+    Q_j = v_j . F + w_j . M."""
+    FM = np.swapaxes(np.swapaxes(P[..., 3:], 1, 2) @ cm.ancestors[:-1].astype(float), 1, 2)   # (N, n, 6)
+    return (FM[..., :3] * S[..., 3:]).sum(-1) + (FM[..., 3:] * S[..., :3]).sum(-1)
 
 
 PILOT_FORCES = {
@@ -639,8 +687,8 @@ def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | Non
     rows = list(kin.newton.rows)
     Q, R, t, S, X = st.q, st.R, st.t, st.S, st.X
     N, nb = Q.shape[0], len(cm.body_names)
-    applied = _stack(X, wrenches, N)
-    Qa = _generalized(cm, S, applied)
+    P = _sums(nb, _stack(X, wrenches, N))          # the applied wrenches' sums on each body
+    Qa = _generalized(cm, S, P)
 
     J = cm.jacobian_at(Q, R, X, S)[:, rows]      # of each row's own geometry (a variant's)
     held = None
@@ -718,14 +766,12 @@ def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | Non
         while k >= 0:
             inside[c, k] = 1.0
             k = cm.body_parent[k]
-    w = _join(applied, *parts, _stack(X, cwrench, N))
-    In = inside[w.body]                                                       # (W, nb)
-    Fs = np.swapaxes(np.swapaxes(w.F, 1, 2) @ In, 1, 2)                       # (N, nb, 3)
-    Fl = np.swapaxes(np.swapaxes(w.F * w.located[None, :, None], 1, 2) @ In, 1, 2)
-    Ms = np.swapaxes(np.swapaxes(w.M, 1, 2) @ In, 1, 2)
-    origin = np.einsum("Nbij,bj->Nbi", R[:, cm.body_parent], cm.joint_origin) + t[:, cm.body_parent]
-    Ms = Ms - np.cross(origin, Fl)
-    reaction = {name: -np.concatenate([Fs[:, b], Ms[:, b]], axis=1)
+    for part in parts + [_stack(X, cwrench, N)]:
+        P = P + _sums(nb, part)
+    sub = np.swapaxes(np.swapaxes(P, 1, 2) @ inside[:-1], 1, 2)              # (N, nb, 9) over each subtree
+    origin = (R[:, cm.body_parent] @ cm.joint_origin[..., None])[..., 0] + t[:, cm.body_parent]
+    Ms = sub[..., 6:] - _cross(origin, sub[..., 3:6])
+    reaction = {name: -np.concatenate([sub[:, b, :3], Ms[:, b]], axis=1)
                 for b, name in enumerate(cm.body_names) if not cm.virtual[b]}   # a frame passes it on unchanged
     return effort, force, reaction, lock_effort
 

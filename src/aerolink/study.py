@@ -85,6 +85,11 @@ STUDY_CHUNK_ROWS = 100_000
 """Sample x travel-step rows per batched kernel call: a chunk holds
 max(1, STUDY_CHUNK_ROWS // steps) samples, so that a call's arrays stay a few hundred MB."""
 
+STATICS_BLOCK_ROWS = 16_384
+"""Sample x travel-step rows per call of the batched statics within a chunk: small enough
+that a call's arrays stay in cache-friendly sizes (tens of MB), large enough that the
+per-call overhead (some 20 ms) is a microsecond or two a row."""
+
 
 def _count(v):
     if isinstance(v, bool) or not isinstance(v, int):
@@ -412,14 +417,20 @@ def _chunk(model, driver, grid, draws, responses, per_model=False):
         varied = {kind: {name for k, name, _ in draws if k == kind} for kind in ("point", "axis")}
         batched = None
         if not per_model and good.size and variants_refusal(model, varied["point"], varied["axis"]) is None:
-            rows = (good[:, None] * T + np.arange(T)).ravel()
+            batched = {col: [] for col in wanted}
+            per_block = max(1, STATICS_BLOCK_ROWS // T)
             try:
-                batched = variant_loads(kin, driver, _rows(r, rows), _design(kin, kw, rows)).columns()
-            except (ModelError, SolveError):      # a sample that fails: the per-model route finds which
-                batched = None
-        if batched is not None and all(col in batched for col in wanted):
+                for lo in range(0, good.size, per_block):
+                    rows = (good[lo:lo + per_block, None] * T + np.arange(T)).ravel()
+                    block = variant_loads(kin, driver, _rows(r, rows), _design(kin, kw, rows)).columns()
+                    for col in wanted:
+                        batched[col].append(block[col])
+            except (ModelError, SolveError, KeyError):   # a sample fails, or lacks a column: the per-model
+                batched = None                             # route finds which
+        if batched is not None:
+            rows = (good[:, None] * T + np.arange(T)).ravel()
             for col in wanted:
-                cols[col][rows] = batched[col]
+                cols[col][rows] = np.concatenate(batched[col])
         else:
             base = _base_dict(model)
             for i in good:
