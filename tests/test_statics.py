@@ -314,6 +314,30 @@ def test_jacobian_of_a_configuration_is_the_jacobian():
     assert len(cm.line_row) and len(cm.dot_row) and len(cm.sph_row) and len(cm.cpl_row)
 
 
+def test_frames_of_many_rows_are_the_frames():
+    """The statics' frames of many rows (laid out rows-last, with a design study's varied axes)
+    on the model of every joint kind: equal to CompiledModel.frames on the design axes, and on
+    axes turned per row equal to CompiledModel.frames of that row's model compiled anew."""
+    from test_compiled import _mixed_model
+
+    from aerolink.compiled import compile_model
+    from aerolink.statics import _frames
+
+    m = _mixed_model()
+    cm = compile_model(m)
+    q = np.random.default_rng(3).normal(scale=0.4, size=(4, cm.n))
+    for got, want in zip(_frames(cm, q, {}), cm.frames(q)):
+        assert np.max(np.abs(got - want)) <= 1e-13 * max(1.0, np.max(np.abs(want)))
+    axes = {"crank": [0.3, 0.1, 1.0], "arm": [0.1, 1.0, 0.5], "gear": [0.1, 0.2, 1.0], "rack": [1.0, 0.4, 0.1]}
+    rows = {cm.body_names.index(b): np.tile(unit(u), (4, 1)) for b, u in axes.items()}
+    d = m.to_dict()
+    for b, u in axes.items():
+        d["bodies"][b]["joint"]["axis"] = u
+    other = compile_model(model_from_dict(d))
+    for got, want in zip(_frames(cm, q, rows), other.frames(q)):
+        assert np.max(np.abs(got - want)) <= 1e-13 * max(1.0, np.max(np.abs(want)))
+
+
 def test_virtual_power_of_the_flap_actuator_per_mm():
     """Actuator force (N) times 1 mm of stroke against H d(delta) (N mm x rad per mm)."""
     m = aerolink.load(FLAP)

@@ -27,6 +27,13 @@ model's ``up``); a positive hinge moment pushes the trailing edge down.
 Units: forces in ``units.force``, moments in force x model length.
 Redundant equations (set aside by the solver) carry no force here: a
 statically indeterminate linkage needs compliance to share its loads.
+
+Every configuration is solved from what it carries (its coordinates, body frames,
+joint axes and point positions: :func:`rest_configuration`), never from the model's
+design geometry alone, so that one vectorized solve takes the rows of many variants
+of a model at once (:func:`variant_loads`, a design study's samples x travel values,
+each on its own points and axes); :func:`loads` is the same route with one variant,
+the model itself.
 """
 from __future__ import annotations
 
@@ -214,7 +221,7 @@ class Design:
     points : {point index: (N, 3)} design positions that differ from the model's,
         model length (CompiledModel.point_names)
     axes : {body index: (N, 3)} unit tree-joint axes that differ from the model's
-        (CompiledModel.body_names)
+        (CompiledModel.body_names); the joints' origins stay the model's
     """
 
     points: dict
@@ -499,28 +506,47 @@ def _stack(X, wrenches, N: int) -> _Stack:
     return _Stack(np.array(body), F, np.stack(T, 1) + _cross(np.stack(at, 1), F), np.array(located))
 
 
-def _forces(body, at, F) -> _Stack:
-    """The _Stack of forces F (N, k, 3) at positions `at` (N, k, 3) on bodies `body` (k,)."""
-    body = np.asarray(body, dtype=int)
-    on = body >= 0
-    return _Stack(body[on], F[:, on], _cross(at[:, on], F[:, on]), np.ones(int(on.sum()), dtype=bool))
+class _Sums(NamedTuple):
+    """Wrenches summed on each body, (N, 3, nb) each: their forces F, those of them with a
+    point Fl, and their moments M about the global origin."""
+
+    F: np.ndarray
+    Fl: np.ndarray
+    M: np.ndarray
+
+    def __add__(self, other):
+        return _Sums(self.F + other.F, self.Fl + other.Fl, self.M + other.M)
 
 
-def _sums(nb: int, w: _Stack) -> np.ndarray:
-    """(N, nb, 9) per body, the sums of the _Stack's forces (0:3), of its located forces
-    (3:6) and of its moments about the global origin (6:9)."""
-    G = np.concatenate([w.F, w.F * w.located[None, :, None], w.M], axis=2)          # (N, W, 9)
-    onehot = np.zeros((len(w.body), nb))
-    onehot[np.arange(len(w.body)), w.body] = 1.0
-    return np.swapaxes(np.swapaxes(G, 1, 2) @ onehot, 1, 2)
+def _onehot(body, nb: int) -> np.ndarray:
+    """(k, nb) 1 where row i is on body[i]; a row of zeros for the ground (-1)."""
+    out = np.zeros((len(body), nb + 1))
+    out[np.arange(len(body)), body] = 1.0
+    return out[:, :nb]
 
 
-def _generalized(cm, S, P) -> np.ndarray:
-    """Generalized forces (N, n) of the per-body sums P (N, nb, 9) (`_sums`) at joint
-    axes S (N, n, 6): each body's located force and moment on the joints that move it,
+def _sums(nb: int, w: _Stack) -> _Sums:
+    """The _Sums of a _Stack."""
+    on = _onehot(w.body, nb)
+    F = np.swapaxes(w.F, 1, 2) @ on
+    Fl = F if w.located.all() else np.swapaxes(w.F * w.located[None, :, None], 1, 2) @ on
+    return _Sums(F, Fl, np.swapaxes(w.M, 1, 2) @ on)
+
+
+def _pair_sums(nb: int, bp, Xp, bq, Xq, F) -> _Sums:
+    """The _Sums of forces F (N, k, 3) at Xp (N, k, 3) on bodies bp (k,) and of -F at Xq
+    on bodies bq (a rod's, a coincidence's or a line's pair of forces)."""
+    op, oq = _onehot(bp, nb), _onehot(bq, nb)
+    Fs = np.swapaxes(F, 1, 2) @ (op - oq)
+    return _Sums(Fs, Fs, np.swapaxes(_cross(Xp, F), 1, 2) @ op - np.swapaxes(_cross(Xq, F), 1, 2) @ oq)
+
+
+def _generalized(cm, S, P: _Sums) -> np.ndarray:
+    """Generalized forces (N, n) of the wrenches summed per body P at joint axes S
+    (N, n, 6): each body's located forces and moments on the joints that move it,
     Q_j = v_j . F + w_j . M."""
-    FM = np.swapaxes(np.swapaxes(P[..., 3:], 1, 2) @ cm.ancestors[:-1].astype(float), 1, 2)   # (N, n, 6)
-    return (FM[..., :3] * S[..., 3:]).sum(-1) + (FM[..., 3:] * S[..., :3]).sum(-1)
+    A = cm.ancestors[:-1].astype(float)                                          # (nb, n)
+    return ((P.Fl @ A) * np.swapaxes(S[..., 3:], 1, 2)).sum(1) + ((P.M @ A) * np.swapaxes(S[..., :3], 1, 2)).sum(1)
 
 
 PILOT_FORCES = {
@@ -725,20 +751,18 @@ def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | Non
     # constraint wrenches on bodies: rods and coincidences act at points, axis rows as torques
     Fp = (full[:, cm.rod_row] / cm.rod_nominal)[..., None] * d
     body = cm.point_body
-    parts = [_forces(np.concatenate([body[rp], body[rq]]), X[:, np.concatenate([rp, rq])], np.concatenate([Fp, -Fp], 1))]
+    P = P + _pair_sums(nb, body[rp], X[:, rp], body[rq], X[:, rq], Fp)
     if len(cm.sph_row):
         sp, sq = cm.sph_points[:, 0], cm.sph_points[:, 1]
         Fs = full[:, cm.sph_row[:, None] + np.arange(3)]                     # (N, ns, 3)
-        parts.append(_forces(np.concatenate([body[sp], body[sq]]), X[:, np.concatenate([sp, sq])],
-                             np.concatenate([Fs, -Fs], 1)))
+        P = P + _pair_sums(nb, body[sp], X[:, sp], body[sq], X[:, sq], Fs)
         if couplers is not None:
             couplers |= {cm.rows[row].owner: Fs[:, k] for k, row in enumerate(cm.sph_row)}
     cwrench = []
     if len(cm.line_row):           # a force along e at Q, on Q's body and (reversed) on P's
         _, e = cm._line_vectors(R, X)
         lp, lq = cm.line_points[:, 0], cm.line_points[:, 1]
-        F = full[:, cm.line_row, None] * e
-        parts.append(_forces(np.concatenate([body[lq], body[lp]]), X[:, np.concatenate([lq, lq])], np.concatenate([F, -F], 1)))
+        P = P + _pair_sums(nb, body[lq], X[:, lq], body[lp], X[:, lq], full[:, cm.line_row, None] * e)
     if len(cm.dot_row):            # a torque about a x b on body i, reversed on body j
         a, b = cm._dot_vectors(R)
         for v, ((i, j), row) in enumerate(zip(cm.dot_bodies, cm.dot_row)):
@@ -766,12 +790,11 @@ def _equilibrium(kin: Kinematics, st: Configuration, wrenches, lock: tuple | Non
         while k >= 0:
             inside[c, k] = 1.0
             k = cm.body_parent[k]
-    for part in parts + [_stack(X, cwrench, N)]:
-        P = P + _sums(nb, part)
-    sub = np.swapaxes(np.swapaxes(P, 1, 2) @ inside[:-1], 1, 2)              # (N, nb, 9) over each subtree
+    P = P + _sums(nb, _stack(X, cwrench, N))
+    sub = [np.swapaxes(x @ inside[:-1], 1, 2) for x in P]                   # (N, nb, 3) each, over each subtree
     origin = (R[:, cm.body_parent] @ cm.joint_origin[..., None])[..., 0] + t[:, cm.body_parent]
-    Ms = sub[..., 6:] - _cross(origin, sub[..., 3:6])
-    reaction = {name: -np.concatenate([sub[:, b, :3], Ms[:, b]], axis=1)
+    Ms = sub[2] - _cross(origin, sub[1])
+    reaction = {name: -np.concatenate([sub[0][:, b], Ms[:, b]], axis=1)
                 for b, name in enumerate(cm.body_names) if not cm.virtual[b]}   # a frame passes it on unchanged
     return effort, force, reaction, lock_effort
 
