@@ -33,6 +33,8 @@ from test_dynamics import crank_rocker
 from test_reduced import seed_everything, two_inputs
 
 import aerolink as al
+from aerolink import _layout as layout
+from aerolink.reduced import SINGULAR
 from aerolink import fmu
 from aerolink.dynamics import Dynamics
 from aerolink.realtime import realtime
@@ -199,24 +201,37 @@ def test_c_derivative_equals_the_numba_kernel(exported, tmp_path, name):
     rng = np.random.default_rng(5)
     out = np.zeros_like(c.out)
     checked = 0
+    fo = c.FO[layout.DRIVEN]
     try:
-        for trial in range(12):
+        for trial in range(18):
             y = np.concatenate([rng.normal(scale=0.03, size=k), rng.normal(scale=2.0, size=k), rng.normal(size=2)])
             fext = rng.normal(scale=10.0, size=k)
-            held = -1 if trial % 3 else trial % k
+            # from trial 9 on, the first driver is moved by position (its acceleration given; with
+            # k = 1 nothing is left to hold a stop)
+            held = -1 if trial % 3 or (trial >= 9 and k == 1) else trial % k
+            c.DF[fo:fo + 2] = (1.0, rng.normal(scale=50.0)) if trial >= 9 else (0.0, 0.0)
+            if trial >= 9:
+                fext[0] = 0.0
             c.out[:] = 0.0
             c.derivative(y, fext, -1)          # both continue from the same configuration
             out[:] = c.out
-            want = c.derivative(y, fext, held).copy()
+            try:
+                want = c.derivative(y, fext, held).copy()
+            except al.SolveError:                 # a stop held on what only the position moves
+                want = None
             status = lib.al_derivative(model_ptr, work, ptr(c.DF), ptr(y), ptr(fext), held, ptr(out),
                                        ptr(yd := np.zeros(2 * k + 2)))
+            if want is None:                      # AL_SINGULAR (aerolink_kernel.h) is -2
+                assert c.status == SINGULAR and status == -2
+                continue
             assert status == c.status
             if status >= 0:
                 continue
             checked += 1
             parts = {"Mr": slice(0, k * k), "Fr": slice(k * k, k * k + k), "energies": slice(k * k + k, k * k + k + 4),
                      "q": slice(k * k + k + 4, k * k + k + 4 + n), "b": slice(k * k + k + 4 + n, k * k + k + 4 + 2 * n),
-                     "B": slice(k * k + k + 4 + 2 * n, k * k + k + 4 + 2 * n + k * n), "multiplier": slice(-2, -1)}
+                     "B": slice(k * k + k + 4 + 2 * n, k * k + k + 4 + 2 * n + k * n),
+                     "efforts": slice(k * k + k + 4 + 2 * n + k * n, -2), "multiplier": slice(-2, -1)}
             for part, s in parts.items():
                 scale = max(np.abs(c.out[s]).max(), 1e-300)
                 assert np.abs(out[s] - c.out[s]).max() <= 1e-12 * scale, (part, out[s], c.out[s])
@@ -224,7 +239,7 @@ def test_c_derivative_equals_the_numba_kernel(exported, tmp_path, name):
             assert np.abs(yd - want).max() <= 1e-12 * scale
     finally:
         lib.al_work_free(work)
-    assert checked >= 8
+    assert checked >= 12
 
 
 # ---- fmpy runs against the fixed-step simulator ------------------------------------------

@@ -314,3 +314,113 @@ def test_the_stop_passed_first_is_the_one_corrected():
     r = rt.run(0.3).to_pandas()
     for s in ("aileron_r", "aileron_l"):
         assert r[f"q:{s}"].min() > -20.0 - 0.01 and r[f"q:{s}"].max() < 15.0 + 0.01
+
+
+# ---- position inputs ---------------------------------------------------------------------
+
+def _driven_sine(dt, amplitude=10.0, frequency=2.0, t_end=1.0):
+    """The seed with its stick moved by a position input sampled from a sine every dt:
+    (times, effort outputs, right aileron deflections) after each step."""
+    rt = realtime(SEED_MODEL(), dt, positions=["roll_input"])
+    times = dt * np.arange(1, round(t_end / dt) + 1)
+    E, Q = [], []
+    for t in times:
+        rt.set_input("position:roll_input", amplitude * math.sin(2 * math.pi * frequency * t))
+        rt.step()
+        E.append(rt.output("effort:roll_input"))
+        Q.append(rt.output("deflection:right"))
+    return times, np.array(E), np.array(Q)
+
+
+def SEED_MODEL():
+    return al.load(EXAMPLES / "aileron.yaml")
+
+
+def test_a_position_input_at_rest_takes_the_static_effort():
+    # held still, the effort a position takes is the statics' (gravity, hinge moments), exactly
+    from aerolink.statics import loads
+
+    model = SEED_MODEL()
+    rt = realtime(model, 1e-3, positions="roll_input")
+    assert rt.inputs[0] == "position:roll_input" and "roll_input" not in rt.inputs
+    for v in (-12.0, 0.0, 7.5):
+        rt.set_input("position:roll_input", v)
+        rt.step(4)                                   # the parabola comes to rest at the input
+        assert math.isclose(rt.output("q:stick"), v, rel_tol=1e-12, abs_tol=1e-12)
+        static = loads(model, "roll_input", [v]).columns()["effort:roll_input"][0]
+        assert math.isclose(rt.output("effort:roll_input"), static, rel_tol=1e-9, abs_tol=1e-6)
+
+
+def test_a_moving_position_input_takes_the_inverse_dynamics_effort():
+    # a 2 Hz, 10 deg stick sine: the efforts equal inverse dynamics' along the same motion, to the
+    # error of the inputs' extrapolated second difference (second order: it falls 4x when the step
+    # halves); the ailerons follow the closed-form kinematics exactly
+    from aerolink.dynamics import inverse
+
+    d = SEED_MODEL().to_dict()
+    d["drivers"]["roll_input"]["motion"] = {"type": "sine", "amplitude": 10.0, "frequency": 2.0}
+    moved = al.model_from_dict(d)
+    errs = []
+    for dt in (2e-3, 1e-3):
+        times, E, Q = _driven_sine(dt)
+        ref = inverse(moved, times).columns()
+        err = np.abs(E - ref["effort:roll_input"])[3:]           # (the first steps start the sine from rest)
+        errs.append(err.max() / np.abs(ref["effort:roll_input"]).max())
+        assert np.allclose(Q, ref["deflection:right"], rtol=0, atol=1e-9)
+    assert errs[1] < 5e-5                                # 0.0017 % of the peak effort at 1 ms
+    assert 3.5 < errs[0] / errs[1] < 4.5
+
+
+def test_a_released_coordinate_follows_the_same_path_under_position_input():
+    # two inputs: run b released and a under a constant effort, record a's path; drive a by
+    # that path: b moves as before, and a's effort output is the effort that made the path.  The
+    # motion is violent (b turns 101 deg in 0.2 s against a stiff bushing), so both errors are
+    # checked for their second order in the step
+    from test_reduced import two_inputs
+
+    model = two_inputs()
+    errors = []
+    for dt in (1e-3, 5e-4):
+        n = round(0.2 / dt)
+        free = realtime(model, dt)
+        free.set_input("a", 0.3)
+        path, b_free = [], []
+        for _ in range(n):
+            free.step()
+            path.append(free.output("q:crank"))
+            b_free.append(free.output("q:arm"))
+        driven = realtime(model, dt, positions=["a"])
+        b_driven, effort = [], []
+        for v in path:
+            driven.set_input("position:a", v)
+            driven.step()
+            b_driven.append(driven.output("q:arm"))
+            effort.append(driven.output("effort:a"))
+        assert np.ptp(b_free) > 100.0                     # it moves (deg)
+        errors.append((np.abs(np.array(b_driven) - b_free).max(), np.abs(np.array(effort)[n // 4:] - 0.3).max()))
+    (b1, e1), (b2, e2) = errors
+    assert b2 < 5e-3 and e2 < 0.1 * 0.3                  # measured 0.0042 deg and 0.026 at 0.5 ms
+    assert 3.5 < b1 / b2 < 4.5 and 3.5 < e1 / e2 < 4.5
+
+
+def test_position_input_errors():
+    model = SEED_MODEL()
+    with pytest.raises(al.ModelError, match="positions.nope"):
+        realtime(model, 1e-3, positions=["nope"])
+    rt = realtime(model, 1e-3, positions=["roll_input"])
+    with pytest.raises(al.ModelError, match="inputs.roll_input"):
+        rt.set_input("roll_input", 1.0)                 # its effort is an output now
+    d = model.to_dict()
+    d["drivers"]["roll_input"]["force"] = {"type": "constant", "value": 1.0}
+    with pytest.raises(al.ModelError, match="drivers.roll_input.force"):
+        realtime(al.model_from_dict(d), 1e-3, positions=["roll_input"])
+
+
+def test_a_position_input_into_a_stop_is_a_solve_error():
+    # only the stick moves the ailerons: driven past an aileron's stop, nothing can keep it off
+    rt = realtime(SEED_MODEL(), 1e-3, positions=["roll_input"])
+    with pytest.raises(SolveError, match="position inputs drive a coordinate into its stop"):
+        for i in range(2000):
+            rt.set_input("position:roll_input", 0.05 * i)
+            rt.step()
+    assert rt.output("q:stick") < 0.05 * 2000

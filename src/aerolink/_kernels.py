@@ -603,7 +603,8 @@ def _interp(x, xp, fp, m):
 def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, z, zd, fext, out,
               work, flags):
     """Fill out = [Mr (k*k), Fr (k), KE, PE, damping power, applied power, q (n),
-    qdd at zdd = 0 (n), partial rates B^T (k*n)]; q continues from the q in out.
+    qdd at zdd = 0 (n), partial rates B^T (k*n), ...]; q continues from the q in out
+    (out's last k + 2 entries are :func:`derivative`'s).
     DI, IO, DF, FO: the model's parameters in the sections of aerolink._layout.
     work: floats, at least :func:`equations_size`; flags: booleans, at least k + 1 (their
     contents on entry do not matter; nothing is allocated).
@@ -685,14 +686,17 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
             c[s, j] = z[j]
         if s > 0:
             cd[s, s - 1] = 1.0
+    driven = _floats(DF, FO, layout.DRIVEN, 2)
     for j in range(k):
         cd[0, j] = zd[j]
+        if driven[j, 0] != 0.0:
+            cdd[0, j] = driven[j, 1]         # a driven coordinate's acceleration (zdd = 0 for the others)
     qo = k * k + k + 4
     for x in range(n):
         q_start[x] = out[qo + x]
     if k == 1:
-        # one sample, at the unit rate (sample 1); sample 0, at the rate zd, follows from it: the
-        # rates are linear in zd and the accelerations at zdd = 0 homogeneous quadratic
+        # one sample, at the unit rate (sample 1); sample 0, at the rate zd and acceleration cdd,
+        # follows from it: the rates are linear in zd, the accelerations B cdd + (quadratic in zd)
         sample, op = run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod,
                               c[1:].reshape((1, 1)), cd[1:].reshape((1, 1)), cdd[1:].reshape((1, 1)), q_start,
                               q[1:].reshape((1, n)), qd[1:].reshape((1, n)), qdd[1:].reshape((1, n)),
@@ -700,19 +704,20 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
                               BS[1:].reshape((1, nb, 24)), ratio[1:].reshape((1, nops)), flags[1:2], work[o:])
         if sample >= 0:
             return op
-        r1, r2 = zd[0], zd[0] * zd[0]
+        r1, r2, a1 = zd[0], zd[0] * zd[0], cdd[0, 0]
         for x in range(n):
-            q[0, x], qd[0, x], qdd[0, x] = q[1, x], r1 * qd[1, x], r2 * qdd[1, x]
+            q[0, x], qd[0, x], qdd[0, x] = q[1, x], r1 * qd[1, x], r2 * qdd[1, x] + a1 * qd[1, x]
         for p in range(npx):
             for x in range(3):
-                X[0, p, x], V[0, p, x], A[0, p, x] = X[1, p, x], r1 * V[1, p, x], r2 * A[1, p, x]
+                X[0, p, x], V[0, p, x] = X[1, p, x], r1 * V[1, p, x]
+                A[0, p, x] = r2 * A[1, p, x] + a1 * V[1, p, x]
         for b in range(nb):
             for x in range(12):
                 BS[0, b, x] = BS[1, b, x]
             for x in range(12, 18):
                 BS[0, b, x] = r1 * BS[1, b, x]
             for x in range(18, 24):
-                BS[0, b, x] = r2 * BS[1, b, x]
+                BS[0, b, x] = r2 * BS[1, b, x] + a1 * BS[1, b, x - 6]
     else:
         sample, op = run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd,
                               q_start, q, qd, qdd, X, V, A, BS, ratio, flags, work[o:])
@@ -934,10 +939,15 @@ def _lu_solve(K, r, m):
 @numba.njit(cache=True)
 def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, y, fext, held, out,
                work, flags):
-    """dy/dt of y = [z, zd, dissipated, applied] (k + k + 2), out as in equations,
-    and its last entry: -1, the op of a dead centre, SINGULAR or SMALL_WORK.  held >= 0:
-    the coordinate held at a stop (a Lagrange multiplier keeps its rate zero; the
-    multiplier, the stop's generalized force along that coordinate, is out[-2]).
+    """dy/dt of y = [z, zd, dissipated, applied] (k + k + 2), out as in equations, then
+    each driver's effort (k), the stop's multiplier and the status: -1, the op of a dead
+    centre, SINGULAR or SMALL_WORK.  held >= 0: the coordinate held at a stop (a Lagrange
+    multiplier keeps its rate zero; the multiplier, the stop's generalized force along that
+    coordinate, is out[-2]).  A driver marked in the DRIVEN section moves at its rate in y
+    with the acceleration that section gives; the others (released) follow the equations
+    over the released coordinates alone; a driver's effort is fext for a released one and,
+    for a driven one, the generalized force its motion takes: (Mr zdd)_p - Fr_p minus the
+    stop's generalized force on it (Fr is at the driven accelerations, the released zdd = 0).
     work: floats, at least :func:`derivative_size`; flags as in equations.  The result is a
     view of work (valid until the next call); nothing is allocated."""
     k, n, npx, _, nf = sizes(DI, IO)
@@ -957,30 +967,60 @@ def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dr
     if status != -1:
         return yd
     qo = k * k + k + 4
-    m = k + 1 if held >= 0 else k
+    bo = qo + 2 * n
+    eo = bo + k * n
+    driven = _floats(DF, FO, layout.DRIVEN, 2)[:, 0]
+    accel = _floats(DF, FO, layout.DRIVEN, 2)[:, 1]
+    kf = 0                                   # the released coordinates, in order
+    for i in range(k):
+        if driven[i] == 0.0:
+            kf += 1
+    m = kf + 1 if held >= 0 else kf
     K = work[o:o + m * m].reshape((m, m))
     x = work[o + (k + 1) * (k + 1):o + (k + 1) * (k + 1) + m]
     for i in range(m):
         x[i] = 0.0
         for j in range(m):
             K[i, j] = 0.0
+    a = 0
     for i in range(k):
-        x[i] = out[k * k + i]
+        if driven[i] != 0.0:
+            continue
+        x[a] = out[k * k + i]
+        c_ = 0
         for j in range(k):
-            K[i, j] = out[i * k + j]
+            if driven[j] == 0.0:
+                K[a, c_] = out[i * k + j]
+                c_ += 1
+        if held >= 0:
+            K[a, kf] = K[kf, a] = out[bo + i * n + held]
+        a += 1
     if held >= 0:
-        for i in range(k):
-            K[i, k] = K[k, i] = out[qo + 2 * n + i * n + held]
-        x[k] = -out[qo + n + held]
-    if m == 1:
+        x[kf] = -out[qo + n + held]
+    if m == 1 and K[0, 0] != 0.0:
         x[0] = x[0] / K[0, 0]
-    elif not _lu_solve(K, x, m):
+    elif m == 1 or (m > 1 and not _lu_solve(K, x, m)):
         out[last] = SINGULAR
         return yd
-    out[last - 1] = -x[k] if held >= 0 else 0.0     # the stop's force along the held coordinate
+    lam = x[kf] if held >= 0 else 0.0
+    out[last - 1] = -lam                     # the stop's force along the held coordinate
+    a = 0
     for i in range(k):
         yd[i] = y[k + i]
-        yd[k + i] = x[i]
+        if driven[i] == 0.0:
+            yd[k + i] = x[a]
+            a += 1
+        else:
+            yd[k + i] = accel[i]
+    for i in range(k):
+        if driven[i] == 0.0:
+            out[eo + i] = fext[i]
+            continue
+        e = -out[k * k + i] + (lam * out[bo + i * n + held] if held >= 0 else 0.0)
+        for j in range(k):                   # (Fr holds the driven accelerations' inertia)
+            if driven[j] == 0.0:
+                e += out[i * k + j] * yd[k + j]
+        out[eo + i] = e
     yd[2 * k] = out[k * k + k + 2]
     yd[2 * k + 1] = out[k * k + k + 3]
     return yd

@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 # integer sections
-SIZES, FRAMES, SPRINGS_I, TORSIONS_I, SURFACES_I, TABLE_LENGTHS, LOADS_I, BUSHINGS_I = range(8)
+INT_SECTIONS = ("SIZES", "FRAMES", "SPRINGS_I", "TORSIONS_I", "SURFACES_I", "TABLE_LENGTHS", "LOADS_I", "BUSHINGS_I")
+SIZES, FRAMES, SPRINGS_I, TORSIONS_I, SURFACES_I, TABLE_LENGTHS, LOADS_I, BUSHINGS_I = range(len(INT_SECTIONS))
 INT_WIDTH = (4, 1, 2, 1, 4, 1, 3, 2)
 """SIZES: (k independent coordinates, n coordinates, points, table width);
 FRAMES: the body of each frame with mass or a load; SPRINGS_I: its two points;
@@ -23,9 +24,11 @@ LOADS_I: point (-1: a torque only), frame, driver of its per-input part (-1:
 none); BUSHINGS_I: bodies A and B (-1: the ground)."""
 
 # float sections
+FLOAT_SECTIONS = ("GLOBALS", "MASSES", "INERTIAS", "COMS", "SPRINGS_F", "TORSIONS_F", "SURFACES_F", "SURFACE_AXES",
+                  "TABLE_X", "TABLE_Y", "LOADS_F", "DRIVER_SCALES", "BUSHINGS_F", "DRIVEN")
 GLOBALS, MASSES, INERTIAS, COMS, SPRINGS_F, TORSIONS_F, SURFACES_F, SURFACE_AXES, TABLE_X, TABLE_Y, LOADS_F, \
-    DRIVER_SCALES, BUSHINGS_F = range(13)
-FLOAT_WIDTH = (4, 1, 9, 3, 5, 4, 4, 3, 0, 0, 12, 1, 75)
+    DRIVER_SCALES, BUSHINGS_F, DRIVEN = range(len(FLOAT_SECTIONS))
+FLOAT_WIDTH = (4, 1, 9, 3, 5, 4, 4, 3, 0, 0, 12, 1, 75, 2)
 """GLOBALS: (inertia unit, gravity x, y, z); MASSES, INERTIAS (3x3 about the
 centre of mass), COMS: per frame; SPRINGS_F: stiffness, damping, free length,
 preload, design length; TORSIONS_F: stiffness, damping, neutral, half the free
@@ -33,7 +36,10 @@ play (kernel units); SURFACES_F: sign, a, b of H = a + b delta (or the table),
 model angle unit per rad; SURFACE_AXES: the hinge axis at the design position;
 TABLE_X, TABLE_Y: each surface's table (width: SIZES' last); LOADS_F: force,
 torque, and their per-input parts; DRIVER_SCALES: kernel units per model unit;
-BUSHINGS_F: the point, the 6x6 stiffness and damping.  0: the table width."""
+BUSHINGS_F: the point, the 6x6 stiffness and damping; DRIVEN: per driver, 1 where its
+coordinate is driven by position (the fixed-step simulator's position inputs: its rate is
+the state's, its acceleration the second entry, kernel units per s^2), else 0 (released).
+0: the table width."""
 
 
 def pack(ints: dict, floats: dict, table_width: int):

@@ -93,12 +93,9 @@ def build(src: Path, target: Path, *, hidden: bool = True) -> Path:
 
 def _layout_header() -> str:
     """aerolink_layout.h: the section numbers and widths of aerolink._layout."""
-    ints = ("SIZES", "FRAMES", "SPRINGS_I", "TORSIONS_I", "SURFACES_I", "TABLE_LENGTHS", "LOADS_I", "BUSHINGS_I")
-    floats = ("GLOBALS", "MASSES", "INERTIAS", "COMS", "SPRINGS_F", "TORSIONS_F", "SURFACES_F", "SURFACE_AXES",
-              "TABLE_X", "TABLE_Y", "LOADS_F", "DRIVER_SCALES", "BUSHINGS_F")
     lines = ["/* written by aerolink.fmu from aerolink._layout */", "#ifndef AEROLINK_LAYOUT_H",
              "#define AEROLINK_LAYOUT_H"]
-    for names, widths in ((ints, layout.INT_WIDTH), (floats, layout.FLOAT_WIDTH)):
+    for names, widths in ((layout.INT_SECTIONS, layout.INT_WIDTH), (layout.FLOAT_SECTIONS, layout.FLOAT_WIDTH)):
         for name in names:
             s = getattr(layout, name)
             lines += [f"#define AL_{name} {s}", f"#define AL_W_{name} {widths[s]}"]

@@ -59,6 +59,9 @@ FAILED_CHART = -2
 """Status of a step that brought a spherical or free joint's middle Cardan turn to SWITCH."""
 FAILED_FINITE = -4
 """Status of a step whose new state is not finite (an effort far too large for the step)."""
+FAILED_DRIVEN = -6
+"""Status of a step whose position inputs drive a coordinate into a stop that no released
+coordinate can keep it off."""
 
 
 @numba.njit(inline="always")
@@ -76,10 +79,16 @@ def _twice_kinetic(out, ys, k):
 @numba.njit(cache=True)
 def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
              y, fx, h, nsteps, every, stop_j, stop_bound, stop_side, stop_e, stop_stick, held, middles, switch,
-             ys, bj, w, M, stages, memo, kfx, out, saved, work, flags, Y, OUT):
+             driven, target, start, second, ys, bj, w, M, stages, memo, kfx, out, saved, work, flags, Y, OUT):
     """Advance y by nsteps steps of h (see the module docstring); fx (3, k): the efforts at a
     step's start, middle and end; held (1,): the stop the state rests on (-1: none), carried
     from step to step; every > 0: y and out after each every-th step into the rows of Y and OUT.
+    driven (k,): 1 for a driver moved by its position input target (k,, kernel units): over
+    the step, the parabola from where it is to the target, its acceleration the second
+    difference of (start, where it is, target) extrapolated to mid-step with the last step's
+    (second); start (k,): where it was at the last step's start.  The last evaluation, at
+    the step's end, takes the second difference extrapolated to the end (the acceleration
+    goes to DF's DRIVEN section).
     ys, bj, w, M, stages (4, 2k + 2), work and flags: workspace (nothing is allocated).
     memo (1,): 1 where stages[0] holds f(y) at the efforts kfx (k,) and the held stop, as the
     last step's final evaluation leaves it (a step's first stage is then that evaluation).
@@ -100,6 +109,18 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
         hs = held[0]
         hj = stop_j[hs] if hs >= 0 else -1
         status = -1
+        for i in range(k):                       # position inputs: the parabola that reaches them
+            if driven[i] != 0:
+                d2 = (target[i] - 2.0 * y[i] + start[i]) / (h * h)     # u'' half a step back
+                acc = 1.5 * d2 - 0.5 * second[i]
+                rate = (target[i] - y[i]) / h - 0.5 * h * acc
+                slot = FO[layout.DRIVEN] + 2 * i + 1
+                if rate != y[k + i] or acc != DF[slot]:
+                    memo[0] = 0
+                y[k + i] = rate
+                DF[slot] = acc
+                start[i] = y[i]
+                second[i] = d2
         for stage in range(5):
             if stage == 0:
                 reuse = memo[0] == 1
@@ -119,6 +140,10 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 for i in range(m):
                     ys[i] = y[i] + h * k3[i]
             else:
+                for i in range(k):               # the driven accelerations at the step's end
+                    if driven[i] != 0:
+                        slot = FO[layout.DRIVEN] + 2 * i + 1
+                        DF[slot] = 2.0 * DF[slot] - second[i]       # 2 d2 - (the last step's d2)
                 for i in range(m):
                     ys[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             row = 0 if stage == 0 else (1 if stage < 3 else 2)
@@ -163,11 +188,11 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 status = FAILED_STOP                 # two stops in contact at once
         if fired >= 0 and status == -1:
             j = stop_j[fired]
-            for i in range(k):
+            for i in range(k):                   # over the released coordinates (identity rows else)
                 bj[i] = out[bo + i * n + j]
-                w[i] = bj[i]
+                w[i] = bj[i] if driven[i] == 0 else 0.0
                 for c in range(k):
-                    M[i, c] = out[i * k + c]
+                    M[i, c] = out[i * k + c] if driven[i] == 0 and driven[c] == 0 else (1.0 if i == c else 0.0)
             for p in range(k):                   # M w = B_j^T: Gauss elimination, no pivoting
                 if not M[p, p] > 0.0:
                     status = FAILED_STOP
@@ -188,6 +213,9 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
             for i in range(k):
                 g += bj[i] * w[i]
                 vn += bj[i] * ys[k + i]
+            if not g > 1e-300:
+                status = FAILED_DRIVEN               # only position inputs move this coordinate
+        if fired >= 0 and status == -1:
             before = _twice_kinetic(out, ys, k)
             # no rebound below what a step's acceleration into the stop gives (else it would
             # chatter on it at the step's scale): a_n = B_j zdd + b_j at the new state
@@ -234,9 +262,9 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
     return nsteps, -1
 
 
-def realtime(model, dt: float = 1e-3) -> RealTime:
+def realtime(model, dt: float = 1e-3, positions=()) -> RealTime:
     """The fixed-step simulator of a model: see :class:`RealTime`."""
-    return RealTime(model, dt)
+    return RealTime(model, dt, positions)
 
 
 @dataclass(frozen=True, eq=False)
@@ -259,7 +287,15 @@ class RealTime:
     Inputs (:meth:`set_input`, held over each step): the effort of each released driver
     (model units: a torque, force x length, on an angle driver; a force on a length or a
     rod) and ``scale:<surface>``, a factor on that surface's hinge moment (default 1).
-    A driver with a force law applies it too, sampled at the start of each step.
+    A driver with a force law applies it too, at each RK4 stage's time.
+    ``positions``: drivers moved by a position input instead, ``position:<driver>`` (model
+    units; the model's initial value until set, read as samples of a smooth motion): each
+    step takes the driver from where it is to the input on a parabola, its acceleration the
+    inputs' second difference extrapolated to mid-step (second order in the step: the
+    efforts' error falls 4x when the step halves), and its ``effort:<driver>`` output is
+    the effort that motion takes.  A stop that
+    only position inputs move is an error when they drive into it; the energy outputs do
+    not count the work of position inputs.
     Outputs (:meth:`output`, names in :attr:`outputs`, model units): ``q:<coordinate>``,
     ``qd:<coordinate>``, ``deflection:<surface>``, ``effort:<driver>`` (what it applies)
     and ``energy.kinetic``, ``energy.potential``, ``energy.dissipated`` (dampers and stop
@@ -270,7 +306,7 @@ class RealTime:
     position beyond a stop or a coordinate that moves no mass.
     """
 
-    def __init__(self, model, dt: float = 1e-3):
+    def __init__(self, model, dt: float = 1e-3, positions=()):
         from .dynamics import Dynamics
         from .forward import SWITCH, _charts, _stops, _switchable
         from .statics import surface_signs
@@ -302,6 +338,18 @@ class RealTime:
                 idx = np.array([so + 4 * i + 1, so + 4 * i + 2])
             self._surfaces[name] = idx
         self._drivers = [d for d in cm.driver_names if d not in dyn.free_drivers]
+        positions = [positions] if isinstance(positions, str) else list(positions)
+        for d in positions:
+            if d not in self._drivers:
+                raise ModelError(f"positions.{d}", f"is not a driver (expected one of {', '.join(self._drivers)})")
+            if dyn.forces[cm.driver_names.index(d)] is not None:
+                raise ModelError(f"drivers.{d}.force", "a driver moved by a position input cannot have a force law")
+        self._driven = np.array([1 if d in positions else 0 for d in cm.driver_names], dtype=np.int64)
+        self._DF[c.FO[layout.DRIVEN]:c.FO[layout.DRIVEN + 1]:2] = self._driven     # (flag, acceleration) rows
+        self._target = np.zeros(self.k)         # the position inputs, kernel units
+        self._before = np.zeros(self.k)         # the driven coordinates at the last step's start
+        self._second = np.zeros(self.k)         # and the second difference of their inputs there
+        self._positions = [d for d in cm.driver_names if d in positions]
         stops = _stops(dyn)
         self._stops = stops
         self._stop_j = np.array([s[0] for s in stops], dtype=np.int64)
@@ -333,8 +381,10 @@ class RealTime:
     # ---- inputs ------------------------------------------------------------------------
     @property
     def inputs(self) -> list:
-        """The input names: the released drivers, then scale:<surface>."""
-        return list(self._drivers) + [f"scale:{s}" for s in self._surfaces]
+        """The input names: the released drivers (efforts), position:<driver> for those moved
+        by position, then scale:<surface>."""
+        return ([d for d in self._drivers if d not in self._positions] + [f"position:{d}" for d in self._positions]
+                + [f"scale:{s}" for s in self._surfaces])
 
     def set_input(self, name: str, value: float) -> None:
         """Hold an input at value from the next step on (see the class docstring)."""
@@ -346,7 +396,10 @@ class RealTime:
             idx = self._surfaces[name[6:]]
             self._DF[idx] = self._base[idx] * v
             self._memo[0] = 0                    # the last evaluation is not that of the new scale
-        elif name in self._drivers:
+        elif isinstance(name, str) and name.startswith("position:") and name[9:] in self._positions:
+            i = self.dyn.cm.driver_names.index(name[9:])
+            self._target[i] = v * self.dyn.cm.driver_scale[i]
+        elif name in self._drivers and name not in self._positions:
             self._input[self.dyn.cm.driver_names.index(name)] = v
         else:
             raise ModelError(f"inputs.{name}", f"unknown input (expected one of {', '.join(self.inputs)})")
@@ -355,7 +408,8 @@ class RealTime:
     def reset(self, initial: dict | None = None) -> None:
         """Back to t = 0 at the model's initial state, or at ``{coordinate: (q, qd)}`` (model
         units) for the independent coordinates (the others as in the model's initial state).
-        The inputs keep their values."""
+        The inputs keep their values, except the position inputs: they start where their
+        drivers are, at rest."""
         dyn, cm = self.dyn, self.dyn.cm
         z0, zd0 = dyn.initial()
         if initial is not None:
@@ -369,6 +423,11 @@ class RealTime:
                     raise ModelError(f"initial.{key}", "must be (q, qd) in model units")
                 z0[keys[key]], zd0[keys[key]] = v * cm.driver_scale[keys[key]]
         c = self._c
+        on = self._driven == 1
+        self._target[on] = self._before[on] = z0[on]     # the position inputs start where they are, at rest
+        self._second[:] = 0.0
+        zd0[on] = 0.0
+        self._DF[c.FO[layout.DRIVEN] + 1:c.FO[layout.DRIVEN + 1]:2] = 0.0
         y = np.concatenate([z0, zd0, [0.0, 0.0]])
         c.out[:] = 0.0                          # the kinematics starts from the design position
         fext = self._input + self.dyn.force_laws(0.0) if self._laws else self._input.copy()
@@ -448,7 +507,7 @@ class RealTime:
         done, status = _advance(*c.kernel_args, c.DI, c.IO, self._DF, c.FO, self.y, self._fx, self.dt, n, every,
                                 self._stop_j, self._stop_bound, self._stop_side, self._stop_e, self._stop_stick,
                                 self._held, self._middles,
-                                self._switch, self._ys, self._bj, self._w, self._M, self._stages, self._memo, self._kfx,
+                                self._switch, self._driven, self._target, self._before, self._second, self._ys, self._bj, self._w, self._M, self._stages, self._memo, self._kfx,
                                 c.out, self._saved,
                                 c.work, c.flags, Y, OUT)
         self.steps += done
@@ -465,6 +524,9 @@ class RealTime:
         if status == SINGULAR:
             raise SolveError(f"fixed-step dynamics stopped at {at}: the reduced mass matrix is singular",
                              at=self.time)
+        if status == FAILED_DRIVEN:
+            raise SolveError(f"fixed-step dynamics stopped at {at}: the position inputs drive a coordinate into "
+                             "its stop, and no released coordinate can keep it there", at=self.time)
         if status == FAILED_FINITE:
             raise SolveError(f"fixed-step dynamics stopped at {at}: the state is not finite after the step (an "
                              "effort or a stiffness far too large for the step)", at=self.time)
@@ -501,11 +563,10 @@ class RealTime:
             if want(f"deflection:{s}"):
                 j = cm.body_coord[body[self.dyn.model.surfaces[s].body]]
                 out[f"deflection:{s}"] = self._signs[s] * Q[:, j]
+        eo = qo + 2 * n + k * n
         for d in self._drivers:
             if want(f"effort:{d}"):
-                i = cm.driver_names.index(d)
-                out[f"effort:{d}"] = (np.full(N, self._input[i]) if not self._laws else
-                                      np.array([self._input[i] + self.dyn.force_laws(t)[i] for t in times]))
+                out[f"effort:{d}"] = OUT[:, eo + cm.driver_names.index(d)].copy()
         energy = {"energy.kinetic": OUT[:, k * k + k], "energy.potential": OUT[:, k * k + k + 1],
                   "energy.dissipated": Y[:, 2 * k], "energy.applied": Y[:, 2 * k + 1]}
         out |= {key: v.copy() for key, v in energy.items() if want(key)}

@@ -54,7 +54,9 @@ class Compiled:
     After ``status = self(z, zd, fext)`` (status -1, or the op index of a dead
     centre) or :meth:`derivative`: ``Mr`` (k, k), ``Fr`` (k,), ``kinetic``, ``potential``,
     ``damping_power``, ``applied_power``, ``q`` (n,), ``b`` (n,, qdd at zdd = 0)
-    and ``B`` (n, k), all views of one buffer, valid until the next call.  ``work`` and
+    and ``B`` (n, k), and after :meth:`derivative` ``efforts`` (k,: each driver's effort,
+    what it applies where released, what its motion takes where driven by position), all
+    views of one buffer, valid until the next call.  ``work`` and
     ``flags`` are the kernels' workspace (they allocate nothing).
     """
 
@@ -89,7 +91,8 @@ class Compiled:
                             cm.point_body, geo.point_at, geo.length, cm.driver_rod)
         ints = {layout.FRAMES: [[b] for b in fb]}
         floats = {layout.GLOBALS: [[dyn.unit, *dyn.gravity]], layout.MASSES: [[m] for m in masses],
-                  layout.INERTIAS: [np.ravel(I) for I in I0], layout.COMS: com0, layout.DRIVER_SCALES: [[s] for s in cm.driver_scale]}
+                  layout.INERTIAS: [np.ravel(I) for I in I0], layout.COMS: com0, layout.DRIVER_SCALES: [[s] for s in cm.driver_scale],
+                  layout.DRIVEN: [[0.0, 0.0] for _ in cm.driver_names]}
         for el in model.elements.values():          # each element kind packs its own parameters
             si, row_i, sf, row_f = ELEMENT_KINDS[el.type].kernel(model, cm, el)
             ints.setdefault(si, []).append(row_i)
@@ -133,13 +136,14 @@ class Compiled:
         ints[layout.SIZES] = [[k, n, npt, mt]]
         self.DI, self.IO, self.DF, self.FO = layout.pack(ints, floats, mt)
         self.k, self.n = k, n
-        self.out = np.zeros(k * k + k + 4 + 2 * n + k * n + 2)
+        self.out = np.zeros(k * k + k + 4 + 2 * n + k * n + k + 2)
         o = k * k + k
         self.Mr = self.out[:k * k].reshape(k, k)
         self.Fr = self.out[k * k:o]
         self.q = self.out[o + 4:o + 4 + n]
         self.b = self.out[o + 4 + n:o + 4 + 2 * n]
         self.B = self.out[o + 4 + 2 * n:o + 4 + 2 * n + k * n].reshape(k, n).T
+        self.efforts = self.out[o + 4 + 2 * n + k * n:o + 4 + 2 * n + k * n + k]
         self._fn, self._derivative, size = _compiled()
         ops, parent, L0 = self.kernel_args[0], self.kernel_args[2], self.kernel_args[9]
         self.work = np.zeros(size(k, n, npt, parent.shape[0], ops.shape[0], L0.shape[1], len(fb)))

@@ -362,7 +362,7 @@ def _invalid(model, draws) -> np.ndarray:
 
 
 def _rows(r, rows):
-    """The KinematicsResult of variants `r` at the row indices `rows`."""
+    """The KinematicsResult of variants `r` at the rows `rows` (indices or a slice)."""
     from dataclasses import replace
 
     per_row = {k: getattr(r, k)[rows] for k in ("values", "q", "qd", "qdd", "X", "V", "A", "residual")}
@@ -421,7 +421,9 @@ def _chunk(model, driver, grid, draws, responses, per_model=False):
             per_block = max(1, STATICS_BLOCK_ROWS // T)
             try:
                 for lo in range(0, good.size, per_block):
-                    rows = (good[lo:lo + per_block, None] * T + np.arange(T)).ravel()
+                    some = good[lo:lo + per_block]
+                    rows = (slice(some[0] * T, (some[-1] + 1) * T) if some[-1] - some[0] + 1 == some.size
+                            else (some[:, None] * T + np.arange(T)).ravel())     # a view where they follow on
                     block = variant_loads(kin, driver, _rows(r, rows), _design(kin, kw, rows)).columns()
                     for col in wanted:
                         batched[col].append(block[col])

@@ -19,7 +19,8 @@ _Static_assert(AL_W_SIZES == 4 && AL_W_FRAMES == 1 && AL_W_SPRINGS_I == 2 && AL_
                "the integer sections of aerolink._layout changed: port aerolink_kernel.c");
 _Static_assert(AL_W_GLOBALS == 4 && AL_W_MASSES == 1 && AL_W_INERTIAS == 9 && AL_W_COMS == 3 && AL_W_SPRINGS_F == 5
                && AL_W_TORSIONS_F == 4 && AL_W_SURFACES_F == 4 && AL_W_SURFACE_AXES == 3 && AL_W_TABLE_X == 0
-               && AL_W_TABLE_Y == 0 && AL_W_LOADS_F == 12 && AL_W_DRIVER_SCALES == 1 && AL_W_BUSHINGS_F == 75,
+               && AL_W_TABLE_Y == 0 && AL_W_LOADS_F == 12 && AL_W_DRIVER_SCALES == 1 && AL_W_BUSHINGS_F == 75
+               && AL_W_DRIVEN == 2,
                "the float sections of aerolink._layout changed: port aerolink_kernel.c");
 
 struct al_work {
@@ -38,7 +39,7 @@ int64_t al_k(const al_model *m) { return m->DI[m->IO[AL_SIZES]]; }
 int64_t al_n(const al_model *m) { return m->DI[m->IO[AL_SIZES] + 1]; }
 int64_t al_out_size(const al_model *m) {
     int64_t k = al_k(m), n = al_n(m);
-    return k * k + k + 4 + 2 * n + k * n + 2;
+    return k * k + k + 4 + 2 * n + k * n + k + 2;
 }
 
 /* rows of integer section s (width given) */
@@ -533,7 +534,11 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
         for (int64_t j = 0; j < k; j++) c[s * k + j] = z[j];
         if (s > 0) cd[s * k + s - 1] = 1.0;
     }
-    for (int64_t j = 0; j < k; j++) cd[j] = zd[j];
+    const double *driven = SEC_F(AL_DRIVEN);
+    for (int64_t j = 0; j < k; j++) {
+        cd[j] = zd[j];
+        if (driven[2 * j] != 0.0) cdd[j] = driven[2 * j + 1];   /* a driven coordinate's acceleration */
+    }
     memset(q, 0, S * n * sizeof(double));
     memset(qd, 0, S * n * sizeof(double));
     memset(qdd, 0, S * n * sizeof(double));
@@ -791,29 +796,45 @@ int64_t al_derivative(const al_model *m, al_work *wk, const double *DF, const do
     int64_t status = al_equations(m, wk, DF, z, zd, fext, out);
     out[no - 1] = (double)status;
     if (status >= 0) return status;
-    const int64_t qo = k * k + k + 4;
-    const int64_t mm = held >= 0 ? k + 1 : k;
+    const int64_t qo = k * k + k + 4, bo = qo + 2 * n, eo = bo + k * n;
+    const double *driven = DF + m->FO[AL_DRIVEN];       /* (flag, acceleration) per driver */
+    int64_t kf = 0;                                     /* the released coordinates, in order */
+    for (int64_t i = 0; i < k; i++)
+        if (driven[2 * i] == 0.0) kf++;
+    const int64_t mm = held >= 0 ? kf + 1 : kf;
     double *K = wk->K, *r = wk->r;
     for (int64_t i = 0; i < mm * mm; i++) K[i] = 0.0;
     for (int64_t i = 0; i < mm; i++) r[i] = 0.0;
-    for (int64_t i = 0; i < k; i++) {
-        r[i] = out[k * k + i];
-        for (int64_t j = 0; j < k; j++) K[i * mm + j] = out[i * k + j];
+    for (int64_t i = 0, a = 0; i < k; i++) {
+        if (driven[2 * i] != 0.0) continue;
+        r[a] = out[k * k + i];
+        for (int64_t j = 0, c = 0; j < k; j++)
+            if (driven[2 * j] == 0.0) K[a * mm + c++] = out[i * k + j];
+        if (held >= 0) K[a * mm + kf] = K[kf * mm + a] = out[bo + i * n + held];
+        a++;
     }
-    if (held >= 0) {
-        for (int64_t i = 0; i < k; i++) K[i * mm + k] = K[k * mm + i] = out[qo + 2 * n + i * n + held];
-        r[k] = -out[qo + n + held];
-    }
-    if (mm == 1) {
+    if (held >= 0) r[kf] = -out[qo + n + held];
+    if (mm == 1 && K[0] != 0.0) {
         r[0] = r[0] / K[0];
-    } else if (lu_solve(K, r, mm) != 0) {
+    } else if (mm == 1 || (mm > 1 && lu_solve(K, r, mm) != 0)) {
         out[no - 1] = (double)AL_SINGULAR;
         return AL_SINGULAR;
     }
-    out[no - 2] = held >= 0 ? -r[k] : 0.0;
-    for (int64_t i = 0; i < k; i++) {
+    const double lam = held >= 0 ? r[kf] : 0.0;
+    out[no - 2] = -lam;                                 /* the stop's force along the held coordinate */
+    for (int64_t i = 0, a = 0; i < k; i++) {
         yd[i] = zd[i];
-        yd[k + i] = r[i];
+        yd[k + i] = driven[2 * i] == 0.0 ? r[a++] : driven[2 * i + 1];
+    }
+    for (int64_t i = 0; i < k; i++) {                   /* each driver's effort */
+        if (driven[2 * i] == 0.0) {
+            out[eo + i] = fext[i];
+            continue;
+        }
+        double e = -out[k * k + i] + (held >= 0 ? lam * out[bo + i * n + held] : 0.0);
+        for (int64_t j = 0; j < k; j++)
+            if (driven[2 * j] == 0.0) e += out[i * k + j] * yd[k + j];
+        out[eo + i] = e;
     }
     yd[2 * k] = out[k * k + k + 2];
     yd[2 * k + 1] = out[k * k + k + 3];
