@@ -13,6 +13,13 @@
   inputs: every output to 1e-9 (of its largest value), with stop impacts on the way
   (the seed), k = 2 (two_inputs: 2e-10 measured, the LU solve's rounding against
   LAPACK's grown through a near toggle) and k = 3; reset reruns are bit-identical.
+- Position inputs (inputs position:<driver>): fmpy's runs of a sampled 2 Hz, 10 deg motion of
+  the seed's stick and of two_inputs' crank (its other driver under an effort input) against
+  realtime(model, dt, positions=[...]) fed the same samples: every output, the driven
+  driver's effort:<driver> among them, to 1e-9 (measured: to rounding, 1e-15 of the peak); a
+  position driven into a stop nothing else can keep it off is an fmi2Error at the step
+  aerolink.realtime raises its SolveError, the instance then going on from its last state;
+  an unknown position name, or a driver by effort and by position, is refused at export.
 - Two instances of one FMU and an instance of another model's FMU in one process:
   different inputs, each equal to its own simulator run.
 - fmpy's own build (CMake) compiles the FMU's sources alone into a binary that runs the
@@ -82,9 +89,9 @@ def exported(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fmu")
     cache = {}
 
-    def get(name, make):
+    def get(name, make, inputs=None):
         if name not in cache:
-            path = fmu.export(make(), folder / f"{name}.fmu")
+            path = fmu.export(make(), folder / f"{name}.fmu", inputs=inputs)
             unzipped = folder / name
             with zipfile.ZipFile(path) as z:
                 z.extractall(unzipped)
@@ -139,6 +146,9 @@ def test_inputs_and_outputs_can_be_picked(tmp_path):
     ({"dt": 0.0}, "dt", "positive"), ({"dt": float("nan")}, "dt", "positive"), ({"dt": "1e-3"}, "dt", "positive"),
     ({"inputs": ["effort:nothing"]}, "inputs", "unknown input 'effort:nothing'"),
     ({"outputs": ["q:wing"]}, "outputs", "unknown output 'q:wing'"),
+    ({"inputs": ["position:nope"]}, "inputs", "unknown input 'position:nope'"),
+    ({"inputs": "position:roll_input, effort:roll_input"}, "inputs", "by its effort or by its position, not both"),
+    ({"outputs": ["effort:roll_input"]}, "outputs", "ask for position:roll_input among the inputs"),
 ])
 def test_bad_arguments_are_model_errors(tmp_path, kwargs, location, text):
     with pytest.raises(al.ModelError, match=text) as e:
@@ -306,6 +316,114 @@ def test_fmpy_run_equals_the_fixed_step_simulator(exported, name):
     if name == "seed":                          # the stops acted: the dissipated energy is the impacts'
         assert want["energy.dissipated"][-1] > 0.0
         assert want["deflection:right"].max() > 15.0 - 0.5 and want["deflection:right"].min() < -20.0 + 0.5
+
+
+# ---- position inputs ----------------------------------------------------------------------
+
+
+def raised_cosine(start, amplitude, t):
+    """A 2 Hz motion from start, at rest there, to start + amplitude and back."""
+    return start + 0.5 * amplitude * (1.0 - np.cos(4.0 * np.pi * t))
+
+
+POSITION_RUNS = {
+    # the seed's stick from its initial 5 deg to -5 deg and back, twice in 0.5 s
+    "seed_position": (seed, ["position:roll_input"],
+                      lambda t: {"position:roll_input": raised_cosine(5.0, -10.0, t)}),
+    # k = 2: the crank a driven 10 deg, the arm b released under an effort that changes
+    "two_inputs_position": (two_inputs, ["position:a", "effort:b"],
+                            lambda t: {"position:a": raised_cosine(0.0, 10.0, t),
+                                       "effort:b": np.where(t < 0.25, -0.5, 1.0)}),
+}
+
+
+def rt_samples(model, positions, signals, n, dt=1e-3):
+    """aerolink.realtime with positions, each input set to its sample at t before the step
+    from t; the outputs at the start (evaluated at the first samples, as an FMU's after its
+    initialization with them) and after each step, as {name: (n + 1,)}."""
+    rt = realtime(model, dt, positions=positions)
+
+    def feed(t):
+        for key, value in signals(t).items():
+            rt.set_input(key.removeprefix("effort:"), float(value))
+
+    feed(0.0)
+    rt.reset()                                  # the start's evaluation at the efforts of t = 0
+    rows = [[rt.output(x) for x in rt.outputs]]
+    for i in range(n):
+        feed(i * dt)
+        rt.step()
+        rows.append([rt.output(x) for x in rt.outputs])
+    return {x: np.array(col) for x, col in zip(rt.outputs, zip(*rows))}
+
+
+@pytest.mark.parametrize("name", list(POSITION_RUNS))
+def test_fmpy_run_with_position_inputs_equals_the_fixed_step_simulator(exported, name):
+    from fmpy.validation import validate_fmu
+
+    make, inputs, signals = POSITION_RUNS[name]
+    model, path, _ = exported(name, make, inputs)
+    assert validate_fmu(str(path)) == []
+    md = fmpy.read_model_description(str(path))
+    by = {v.name: v for v in md.modelVariables}
+    driven = [x.removeprefix("position:") for x in inputs if x.startswith("position:")]
+    assert [v.name for v in md.modelVariables if v.causality == "input"] == inputs
+    n, dt = 500, 1e-3
+    times = dt * np.arange(n + 1)
+    table = np.array([(t, *signals(t).values()) for t in [*times, times[-1] + 1.0]],
+                     dtype=[("time", float)] + [(x, float) for x in signals(0.0)])
+    want = rt_samples(model, driven, signals, n, dt)
+    for d in driven:                            # the input starts where the driver is; its effort an output
+        p = by[f"position:{d}"]
+        assert p.causality == "input" and p.variability == "continuous"
+        assert abs(float(p.start) - want[f"q:{model.drivers[d].coordinate or d}"][0]) <= 1e-12
+        assert by[f"effort:{d}"].causality == "output"
+    outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+    assert outputs == [x for x in want if not (x.startswith("effort:") and x[7:] not in driven)]
+    got = fmpy.simulate_fmu(str(path), stop_time=n * dt, output_interval=dt, input=table, output=outputs)
+    assert len(got) == n + 1 and np.allclose(got["time"], times, rtol=0, atol=1e-12)
+    for key in outputs:                         # measured: 7.6e-15 (seed), 0 (two_inputs)
+        scale = max(np.abs(want[key]).max(), 1e-12)
+        assert np.abs(got[key] - want[key]).max() <= 1e-9 * scale, key
+    for d in driven:                            # the motion took an effort
+        assert np.abs(want[f"effort:{d}"]).max() > 0.0
+
+
+def test_a_position_input_into_a_stop_is_an_fmi_error(exported):
+    """test_realtime's case: the seed's stick ramped by position until the right aileron passes
+    its stop, which only the stick moves: fmi2Error at the step realtime stops at, logged,
+    and the instance goes on from the last good state."""
+    _, path, unzipped = exported("seed_position", seed, ["position:roll_input"])
+    rt = realtime(seed(), 1e-3, positions=["roll_input"])
+    log = Logged()
+    s, vr = open_instance(path, unzipped, "stop", log)
+    failed = None
+    try:
+        start(s)
+        for i in range(2000):
+            s.setReal([vr["position:roll_input"]], [0.05 * i])
+            before = s.getReal([vr["q:stick"], vr["qd:stick"], vr["effort:roll_input"]])
+            try:
+                s.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+            except FMICallException:
+                failed = i
+                break
+        assert failed is not None and log.messages[-1][0] == 3
+        assert any("the position inputs drive a coordinate into its stop, and no released coordinate can keep it "
+                   "there" in m for _, m in log.messages)
+        assert s.getReal([vr["q:stick"], vr["qd:stick"], vr["effort:roll_input"]]) == before
+        s.setReal([vr["position:roll_input"]], [0.05 * (failed - 1)])     # back where it was: it goes on
+        s.doStep(currentCommunicationPoint=failed * 1e-3, communicationStepSize=1e-3)
+        assert abs(s.getReal([vr["q:stick"]])[0] - 0.05 * (failed - 1)) < 1e-9
+    finally:
+        s.terminate()
+        s.freeInstance()
+    with pytest.raises(al.SolveError, match="position inputs drive a coordinate into its stop"):
+        for i in range(2000):
+            rt.set_input("position:roll_input", 0.05 * i)
+            rt.step()
+    assert rt.steps == failed                  # the same step fails
+    assert abs(rt.output("q:stick") - before[0]) <= 1e-9 * abs(before[0])
 
 
 # ---- instances, and the FMI API's errors ------------------------------------------------

@@ -4,10 +4,14 @@
 
 - ``modelDescription.xml``: the parameter ``dt``; the inputs ``effort:<driver>``
   (each released driver's effort: a torque on an angle driver, a force on a length
-  or a rod, model units) and ``scale:<surface>`` (a factor on its hinge moment, the
-  dynamic pressure ratio); the outputs ``q:<coordinate>``, ``qd:<coordinate>``
-  (model units), ``deflection:<surface>`` (the model's angle unit),
-  ``energy.kinetic``, ``energy.potential``, ``energy.dissipated`` and
+  or a rod, model units), ``position:<driver>`` (only where asked for in ``inputs``:
+  the driver is then moved by position, as with ``realtime(model, dt,
+  positions=[...])``, its start the model's initial value, model units) and
+  ``scale:<surface>`` (a factor on its hinge moment, the dynamic pressure ratio); the
+  outputs ``q:<coordinate>``, ``qd:<coordinate>`` (model units),
+  ``deflection:<surface>`` (the model's angle unit), ``effort:<driver>`` for each
+  driver moved by position (the effort that motion takes; a released driver's effort
+  is its input), ``energy.kinetic``, ``energy.potential``, ``energy.dissipated`` and
   ``energy.applied`` (the names of :class:`aerolink.realtime.RealTime`);
 - ``sources/``: the C port of the closed-form kinematics, the reduced equations of
   motion and the fixed step (``fmu_c/`` beside this module), the FMI 2.0 interface,
@@ -19,7 +23,10 @@
 The step is :mod:`aerolink.realtime`'s, operation by operation (the FMU's outputs
 equal ``rt.step()``'s to rounding): classical RK4 at the inputs held over the step,
 then the first violated joint stop (one linear position correction and a
-restitution impulse).  A communication step is a whole number of fixed steps.
+restitution impulse); a position input's driver moves on RealTime's parabola to the
+input at each step's end (the input held over a communication step), and a stop that
+only position inputs move is an fmi2Error when they drive into it.  A communication
+step is a whole number of fixed steps.
 The FMU has no force laws (a driver with one is refused: its effort is an input),
 and only linkages the closed form solves (the compiled route of
 :mod:`aerolink.dynamics`) can be exported.
@@ -49,6 +56,7 @@ SOURCES = Path(__file__).with_name("fmu_c")
 FLAGS = ("-O2", "-fPIC", "-shared", "-std=c11", "-Wall")
 ENERGIES = ("kinetic", "potential", "dissipated", "applied")
 VR_DT, VR_EFFORT, VR_SCALE, VR_Q, VR_QD, VR_DEFLECTION, VR_ENERGY = range(7)     # aerolink_model.h
+VR_POSITION, VR_EFFORT_OUT = 7, 8                                                   # fmi2_aerolink.c
 
 
 def compiler() -> str | None:
@@ -139,21 +147,33 @@ class _Export:
             if law is not None:
                 raise ModelError(f"drivers.{d}.force", f"a force law is not part of an FMU: its effort is the FMU's "
                                                        f"input effort:{d} (remove the force law to export)")
+        cm = dyn.cm
+        released = [(j, d) for j, d in enumerate(cm.driver_names) if d not in dyn.free_drivers]
+        inputs = self._names(inputs)
+        positions = [d for j, d in released if inputs is not None and f"position:{d}" in inputs]
+        for d in positions:
+            if f"effort:{d}" in inputs:
+                raise ModelError("inputs", f"driver {d} is moved by its effort or by its position, not both: "
+                                           f"effort:{d} and position:{d} were both asked for")
+        if positions:                         # the simulator with them (its initial state: at rest)
+            rt = RealTime(model, dt, positions)
         self.dt = dt = rt.dt
         self.dyn, self.c = dyn, rt._c
-        cm = dyn.cm
         self.stops, self.stop_stick = rt._stops, rt._stop_stick
         self.middles, self.switch = list(rt._middles), rt._switch
         self.y0 = rt.y.copy()
         self.q0 = rt._c.q.copy()                  # the reset's evaluation: the first step continues from it
         conv = np.where(cm.is_angle, 1.0 / dyn.model.angle_scale(), 1.0)
         surfaces = list(surface_signs(dyn.kin))
-        released = [(j, d) for j, d in enumerate(cm.driver_names) if d not in dyn.free_drivers]
         unit = ["the model length unit", "the model angle unit"]
         # (name, causality, kind, index, factor, start, description)
         ins = [(f"effort:{d}", "input", VR_EFFORT, j, 1.0, 0.0,
                 f"effort on the released driver {d}: a {'torque' if cm.driver_angle[j] else 'force'}, model units")
-               for j, d in released]
+               for j, d in released if d not in positions]
+        ins += [(f"position:{d}", "input", VR_POSITION, j, float(cm.driver_scale[j]),
+                 float(self.y0[j] / cm.driver_scale[j]),
+                 f"position of driver {d}, reached at each step's end (its effort an output), "
+                 f"{unit[int(cm.driver_angle[j])]}") for j, d in released]
         ins += [(f"scale:{s}", "input", VR_SCALE, e, 1.0, 1.0,
                  f"factor on surface {s}'s hinge moment (the dynamic pressure ratio)") for e, s in enumerate(surfaces)]
         outs = []
@@ -165,17 +185,36 @@ class _Export:
             outs.append((f"qd:{name}", "output", VR_QD, j, float(conv[j]), None, f"rate of {name}, {u} per s"))
         outs += [(f"deflection:{s}", "output", VR_DEFLECTION, e, 1.0, None,
                   f"deflection of surface {s}, the model angle unit") for e, s in enumerate(surfaces)]
+        outs += [(f"effort:{d}", "output", VR_EFFORT_OUT, j, 1.0, None,
+                  f"effort the position input of driver {d} takes: a {'torque' if cm.driver_angle[j] else 'force'}, "
+                  "model units") for j, d in released if d in positions]
         outs += [(f"energy.{n}", "output", VR_ENERGY, i, 1.0, None,
                   f"{n} energy{' (accumulated)' if i > 1 else ''}, force x length") for i, n in enumerate(ENERGIES)]
         self.variables = [("dt", "parameter", VR_DT, 0, 1.0, dt, "the fixed step, s")]
-        self.variables += self._pick(ins, inputs, "inputs") + self._pick(outs, outputs, "outputs")
+        # default: the efforts, no positions
+        self.variables += self._pick(ins, inputs, "inputs") if inputs is not None else [
+            v for v in ins if v[2] != VR_POSITION]
+        outputs = self._names(outputs)
+        for name in outputs or ():
+            driver = name[7:] if isinstance(name, str) and name.startswith("effort:") else None
+            if driver in dict(released).values() and driver not in positions:
+                raise ModelError("outputs", f"unknown output {name!r}: a driver's effort is an output only where "
+                                            f"it is moved by position (ask for position:{driver} among the inputs)")
+        self.variables += self._pick(outs, outputs, "outputs")
+
+    @staticmethod
+    def _names(names):
+        """None, or the list of names (one comma-separated string split)."""
+        if names is None:
+            return None
+        if isinstance(names, str):
+            return [x.strip() for x in names.split(",") if x.strip()]
+        return list(names)
 
     @staticmethod
     def _pick(available, names, where):
         if names is None:
             return available
-        if isinstance(names, str):
-            names = [x.strip() for x in names.split(",") if x.strip()]
         by_name = {v[0]: v for v in available}
         picked = []
         for name in names:
@@ -274,12 +313,15 @@ def export(model, path, dt: float = 1e-3, inputs=None, outputs=None, *, identifi
     model : :class:`aerolink.model.Model`, solved by the closed form (the compiled route).
     path : the .fmu file to write.
     dt : the fixed step, s (the FMU's parameter ``dt``, its default).
-    inputs, outputs : names to expose (a list, or one comma-separated string); default all.
+    inputs, outputs : names to expose (a list, or one comma-separated string); default all,
+        except the position inputs: ``position:<driver>`` among the inputs moves that driver
+        by position (its ``effort:<driver>`` then an output, not an input).
     identifier : the modelIdentifier (a C identifier, the binary's name); default path's
         stem made one (then path must end in .fmu).
 
-    Raises ModelError for bad arguments, a model that needs the general route, a driver
-    with a force law, an initial position beyond a stop, or no working C compiler.
+    Raises ModelError for bad arguments (an unknown name, a driver asked for by effort and
+    by position), a model that needs the general route, a driver with a force law, an
+    initial position beyond a stop, or no working C compiler.
     Returns the path.
     """
     path = Path(path)

@@ -31,6 +31,7 @@ struct al_work {
     double *c, *cd, *cdd, *q, *qd, *qdd, *X, *V, *A, *BS, *Rf, *W, *AL, *XC, *VC, *AC, *xd;
     /* derivative and the step */
     double *K, *r, *yt, *k1, *k2, *k3, *k4, *ynew, *qsave, *qkeep, *wv, *Bj;
+    double *dkeep;   /* the driven coordinates' rate, start, second and acceleration at a step's start */
 };
 
 static void *zalloc(size_t n, size_t size) { return calloc(n + 1, size); }
@@ -93,10 +94,11 @@ al_work *al_work_new(const al_model *m) {
     w->qkeep = zalloc(n, sizeof(double));
     w->wv = zalloc(k, sizeof(double));
     w->Bj = zalloc(k, sizeof(double));
+    w->dkeep = zalloc(4 * k, sizeof(double));
     void *all[] = {w->R, w->t, w->w, w->v0, w->al, w->a0, w->qprev, w->L, w->Ld, w->Ldd, w->abp, w->c, w->cd,
                    w->cdd, w->q, w->qd, w->qdd, w->X, w->V, w->A, w->BS, w->Rf, w->W, w->AL, w->XC, w->VC,
                    w->AC, w->xd, w->K, w->r, w->yt, w->k1, w->k2, w->k3, w->k4, w->ynew,
-                   w->qsave, w->qkeep, w->wv, w->Bj};
+                   w->qsave, w->qkeep, w->wv, w->Bj, w->dkeep};
     for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++)
         if (!all[i]) { al_work_free(w); return NULL; }
     return w;
@@ -107,12 +109,12 @@ void al_work_free(al_work *w) {
     void *all[] = {w->R, w->t, w->w, w->v0, w->al, w->a0, w->qprev, w->L, w->Ld, w->Ldd, w->abp, w->c, w->cd,
                    w->cdd, w->q, w->qd, w->qdd, w->X, w->V, w->A, w->BS, w->Rf, w->W, w->AL, w->XC, w->VC,
                    w->AC, w->xd, w->K, w->r, w->yt, w->k1, w->k2, w->k3, w->k4, w->ynew,
-                   w->qsave, w->qkeep, w->wv, w->Bj};
+                   w->qsave, w->qkeep, w->wv, w->Bj, w->dkeep};
     for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++) free(all[i]);
     free(w);
 }
 
-/* ---- closed-form kinematics (aerolink._kernels.run, one linkage) ------------------------ */
+/* ---- closed-form kinematics (aerolink._kernels.run_with, one linkage) ------------------------ */
 
 #define OPS(i, c) m->ops[(i) * 6 + (c)]
 #define ORIGIN(b, x) m->origin[(b) * 3 + (x)]
@@ -843,16 +845,41 @@ int64_t al_derivative(const al_model *m, al_work *wk, const double *DF, const do
 
 /* ---- the fixed step --------------------------------------------------------------------- */
 
-int64_t al_step(const al_model *m, al_work *wk, const double *DF, double *y, int64_t *held, const double *fext,
-                double h, double *out) {
+int64_t al_step(const al_model *m, al_work *wk, double *DF, double *y, int64_t *held, const double *fext,
+                double h, const double *target, double *start, double *second, double *out) {
     const int64_t k = wk->k, n = wk->n, ny = 2 * k + 2, qo = k * k + k + 4, bo = qo + 2 * n;
     double *ys = wk->yt, *k1 = wk->k1, *k2 = wk->k2, *k3 = wk->k3, *k4 = wk->k4, *scratch = wk->ynew;
-    double *qkeep = wk->qkeep;
+    double *qkeep = wk->qkeep, *dkeep = wk->dkeep;
+    double *driven = DF + m->FO[AL_DRIVEN];             /* (flag, acceleration) per driver */
     const double half = 0.5 * h, h6 = h / 6.0;
     int64_t st;
     for (int64_t x = 0; x < n; x++) qkeep[x] = out[qo + x];
-#define FAIL(s) do { for (int64_t x_ = 0; x_ < n; x_++) out[qo + x_] = qkeep[x_]; return (s); } while (0)
+    for (int64_t i = 0; i < k; i++) {
+        dkeep[i] = y[k + i];
+        dkeep[k + i] = start[i];
+        dkeep[2 * k + i] = second[i];
+        dkeep[3 * k + i] = driven[2 * i + 1];
+    }
+#define FAIL(s) do { \
+        for (int64_t x_ = 0; x_ < n; x_++) out[qo + x_] = qkeep[x_]; \
+        for (int64_t i_ = 0; i_ < k; i_++) { \
+            y[k + i_] = dkeep[i_]; start[i_] = dkeep[k + i_]; second[i_] = dkeep[2 * k + i_]; \
+            driven[2 * i_ + 1] = dkeep[3 * k + i_]; \
+        } \
+        return (s); } while (0)
     int64_t hs = *held, hj = hs >= 0 ? m->stop_j[hs] : -1;
+    /* 0. position inputs: the parabola that reaches them at the step's end, its acceleration the
+     * inputs' second difference (half a step back) extrapolated to mid-step */
+    for (int64_t i = 0; i < k; i++) {
+        if (driven[2 * i] == 0.0) continue;
+        double d2 = (target[i] - 2.0 * y[i] + start[i]) / (h * h);
+        double acc = 1.5 * d2 - 0.5 * second[i];
+        double rate = (target[i] - y[i]) / h - 0.5 * h * acc;
+        y[k + i] = rate;
+        driven[2 * i + 1] = acc;
+        start[i] = y[i];
+        second[i] = d2;
+    }
     /* 1. classical RK4 at the held inputs (a stop the state rests on held by its multiplier) */
     for (int64_t i = 0; i < ny; i++) ys[i] = y[i];
     if ((st = al_derivative(m, wk, DF, ys, fext, hj, out, k1)) != -1) FAIL(st);
@@ -862,6 +889,8 @@ int64_t al_step(const al_model *m, al_work *wk, const double *DF, double *y, int
     if ((st = al_derivative(m, wk, DF, ys, fext, hj, out, k3)) != -1) FAIL(st);
     for (int64_t i = 0; i < ny; i++) ys[i] = y[i] + h * k3[i];
     if ((st = al_derivative(m, wk, DF, ys, fext, hj, out, k4)) != -1) FAIL(st);
+    for (int64_t i = 0; i < k; i++)                     /* the driven accelerations at the step's end */
+        if (driven[2 * i] != 0.0) driven[2 * i + 1] = 2.0 * driven[2 * i + 1] - second[i];
     for (int64_t i = 0; i < ny; i++) ys[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     if ((st = al_derivative(m, wk, DF, ys, fext, hj, out, scratch)) != -1) FAIL(st);
     for (int64_t i = 0; i < ny; i++)
@@ -889,10 +918,11 @@ int64_t al_step(const al_model *m, al_work *wk, const double *DF, double *y, int
     if (fired >= 0) {
         int64_t j = m->stop_j[fired];
         double *bj = wk->Bj, *w = wk->wv, *M = wk->K;
-        for (int64_t i = 0; i < k; i++) {
+        for (int64_t i = 0; i < k; i++) {        /* over the released coordinates (identity rows else) */
             bj[i] = out[bo + i * n + j];
-            w[i] = bj[i];
-            for (int64_t c = 0; c < k; c++) M[i * k + c] = out[i * k + c];
+            w[i] = driven[2 * i] == 0.0 ? bj[i] : 0.0;
+            for (int64_t c = 0; c < k; c++)
+                M[i * k + c] = driven[2 * i] == 0.0 && driven[2 * c] == 0.0 ? out[i * k + c] : (i == c ? 1.0 : 0.0);
         }
         for (int64_t p = 0; p < k; p++) {        /* M w = B_j^T: Gauss elimination (M positive definite) */
             if (!(M[p * k + p] > 0.0)) FAIL(AL_FAILED_STOP);
@@ -912,6 +942,7 @@ int64_t al_step(const al_model *m, al_work *wk, const double *DF, double *y, int
             g += bj[i] * w[i];
             vn += bj[i] * ys[k + i];
         }
+        if (!(g > 1e-300)) FAIL(AL_FAILED_DRIVEN);      /* only position inputs move this coordinate */
         for (int64_t i = 0; i < k; i++) {
             double acc = 0.0;
             for (int64_t c = 0; c < k; c++) acc += out[i * k + c] * ys[k + c];

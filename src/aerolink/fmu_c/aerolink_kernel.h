@@ -60,11 +60,19 @@ int64_t al_derivative(const al_model *m, al_work *w, const double *DF, const dou
 #define AL_FAILED_STOP (-3)   /* ... not positive definite at a stop impulse */
 #define AL_FAILED_CHART (-4)  /* a middle Cardan turn reached its chart's switch */
 #define AL_NOT_FINITE (-5)    /* the new state is not finite */
+#define AL_FAILED_DRIVEN (-6) /* the position inputs drive a coordinate into a stop no released one keeps it off */
 
 /* One fixed step of size h of y (2k + 2) in place: RK4, then the first violated stop
- * (aerolink.realtime's step); out then holds the evaluation at the new state.  Returns
- * -1, or the status of the failure (y and out's q unchanged). */
-int64_t al_step(const al_model *m, al_work *w, const double *DF, double *y, int64_t *held, const double *fext, double h,
-                double *out);
+ * (aerolink.realtime's step); out then holds the evaluation at the new state.
+ * Position inputs (aerolink.realtime's positions): a driver whose flag in DF's DRIVEN
+ * section is set moves on the parabola from where it is to target (k,, kernel units) at
+ * the step's end, its acceleration (written to DF's DRIVEN section) the second difference
+ * of (start, where it is, target) extrapolated to mid-step with second, the last step's
+ * (and to the step's end for the last evaluation); start (k,): where it was at the last
+ * step's start; both advance with the step.  The stop impulse acts on the released
+ * coordinates only.  Returns -1, or the status of the failure (then y, start, second, DF
+ * and out's q are as they were). */
+int64_t al_step(const al_model *m, al_work *w, double *DF, double *y, int64_t *held, const double *fext, double h,
+                const double *target, double *start, double *second, double *out);
 
 #endif

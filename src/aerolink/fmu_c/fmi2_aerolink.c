@@ -1,7 +1,8 @@
 /* The FMI 2.0 co-simulation interface of an aerolink linkage: each instance owns its
  * state and buffers; a communication step is a whole number of fixed steps of dt
- * (aerolink_kernel.c: al_step).  Model exchange, FMU states, directional derivatives
- * and input derivatives are not supported (fmi2Error). */
+ * (aerolink_kernel.c: al_step).  A driver with a position input is moved by it (its flag
+ * set in the instance's DF) and its effort is an output.  Model exchange, FMU states,
+ * directional derivatives and input derivatives are not supported (fmi2Error). */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -15,6 +16,15 @@
 
 enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, FAILED };
 
+/* the kinds of variable after aerolink_model.h's (aerolink.fmu numbers them the same) */
+enum {
+    AL_VR_POSITION = AL_VR_ENERGY + 1,   /* input: driver INDEX's position, model units (FACTOR: kernel units per) */
+    AL_VR_EFFORT_OUT                     /* output: the effort driver INDEX's position input takes */
+};
+_Static_assert(AL_VR_POSITION == 7 && AL_VR_EFFORT_OUT == 8, "aerolink.fmu numbers the variable kinds 0 to 8");
+
+static int is_input(int kind) { return kind == AL_VR_EFFORT || kind == AL_VR_SCALE || kind == AL_VR_POSITION; }
+
 typedef struct {
     fmi2CallbackLogger logger;
     fmi2ComponentEnvironment env;
@@ -24,6 +34,9 @@ typedef struct {
     al_work *w;
     int64_t k, n, nout;
     double *out, *y, *yd, *fext, *scale, *DF, *ybak, *qbak;
+    double *position;      /* the position inputs as set (model units) */
+    double *target, *start, *second;   /* al_step's: kernel units, per driver */
+    double *dbak;          /* start, second and DF's driven accelerations at a communication point */
     double t0, dt;
     long long steps;       /* fixed steps since the start time */
     int64_t held, heldbak; /* the stop the state rests on (-1: none), and its copy at a communication point */
@@ -78,6 +91,17 @@ static void restart(Instance *c) {
         if (AL_VR_KIND[v] == AL_VR_SCALE) c->scale[AL_VR_INDEX[v]] = AL_VR_START[v];
     }
     for (int64_t e = 0; e < nsurfaces(m); e++) apply_scale(c, e);
+    /* position inputs: their drivers driven, starting where they are, at rest (RealTime.reset) */
+    for (int64_t i = 0; i < k; i++) c->target[i] = c->start[i] = c->second[i] = c->position[i] = 0.0;
+    for (int v = 0; v < AL_NVR; v++) {
+        if (AL_VR_KIND[v] != AL_VR_POSITION) continue;
+        int64_t j = AL_VR_INDEX[v];
+        c->DF[m->FO[AL_DRIVEN] + 2 * j] = 1.0;
+        c->DF[m->FO[AL_DRIVEN] + 2 * j + 1] = 0.0;
+        c->position[j] = AL_VR_START[v];
+        c->target[j] = c->start[j] = c->y[j];
+        c->y[k + j] = 0.0;
+    }
     c->dt = AL_DT;
     c->t0 = 0.0;
     c->steps = 0;
@@ -94,6 +118,9 @@ static void failure(Instance *c, int64_t st, double t) {
     else if (st == AL_NOT_FINITE)
         say(c, fmi2Error, "logStatusError", "t = %g s: the step gives a state that is not finite (an effort too large "
             "for the step?)", t);
+    else if (st == AL_FAILED_DRIVEN)
+        say(c, fmi2Error, "logStatusError", "t = %g s: the position inputs drive a coordinate into its stop, and no "
+            "released coordinate can keep it there", t);
     else if (st == AL_FAILED_CHART)
         say(c, fmi2Error, "logStatusError", "t = %g s: a spherical or free joint nears its Cardan singularity, where "
             "the fixed step cannot go on", t);
@@ -157,7 +184,13 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     c->scale = calloc(nsurfaces(c->m) + 1, sizeof(double));
     c->DF = calloc(c->m->nDF + 1, sizeof(double));
     c->qbak = calloc(c->n + 1, sizeof(double));
-    if (!c->name || !c->w || !c->out || !c->y || !c->yd || !c->ybak || !c->fext || !c->scale || !c->DF || !c->qbak) {
+    c->position = calloc(c->k + 1, sizeof(double));
+    c->target = calloc(c->k + 1, sizeof(double));
+    c->start = calloc(c->k + 1, sizeof(double));
+    c->second = calloc(c->k + 1, sizeof(double));
+    c->dbak = calloc(3 * c->k + 1, sizeof(double));
+    if (!c->name || !c->w || !c->out || !c->y || !c->yd || !c->ybak || !c->fext || !c->scale || !c->DF || !c->qbak
+        || !c->position || !c->target || !c->start || !c->second || !c->dbak) {
         if (logger) logger(env, nm, fmi2Error, "logStatusError", "out of memory");
         fmi2FreeInstance(c);
         return NULL;
@@ -173,6 +206,7 @@ void fmi2FreeInstance(fmi2Component comp) {
     if (!c) return;
     al_work_free(c->w);
     free(c->out); free(c->y); free(c->yd); free(c->ybak); free(c->fext); free(c->scale); free(c->DF); free(c->qbak);
+    free(c->position); free(c->target); free(c->start); free(c->second); free(c->dbak);
     free(c->name);
     free(c);
 }
@@ -256,7 +290,7 @@ fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
     int64_t k = c->k, qo = k * k + k + 4;
     for (size_t i = 0; i < nvr; i++) {
         int v = (int)vr[i], kind = AL_VR_KIND[v], idx = AL_VR_INDEX[v];
-        if (kind >= AL_VR_Q && evaluate(c) != fmi2OK) return fmi2Error;
+        if (kind != AL_VR_DT && !is_input(kind) && evaluate(c) != fmi2OK) return fmi2Error;
         switch (kind) {
         case AL_VR_DT: value[i] = c->dt; break;
         case AL_VR_EFFORT: value[i] = c->fext[idx]; break;
@@ -278,6 +312,8 @@ fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
         case AL_VR_ENERGY:
             value[i] = idx < 2 ? c->out[k * k + k + idx] : c->y[2 * k + idx - 2];
             break;
+        case AL_VR_POSITION: value[i] = c->position[idx]; break;
+        case AL_VR_EFFORT_OUT: value[i] = c->out[qo + 2 * c->n + k * c->n + idx]; break;
         default: return fmi2Error;
         }
     }
@@ -304,7 +340,7 @@ fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
                 say(c, fmi2Error, "logStatusError", "fmi2SetReal: dt must be positive, got %g", value[i]);
                 return fmi2Error;
             }
-        } else if (kind != AL_VR_EFFORT && kind != AL_VR_SCALE) {
+        } else if (!is_input(kind)) {
             say(c, fmi2Error, "logStatusError", "fmi2SetReal: value reference %u is an output", vr[i]);
             return fmi2Error;
         }
@@ -313,7 +349,10 @@ fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
         int v = (int)vr[i], kind = AL_VR_KIND[v], idx = AL_VR_INDEX[v];
         if (kind == AL_VR_DT) c->dt = value[i];
         else if (kind == AL_VR_EFFORT) c->fext[idx] = value[i];
-        else {
+        else if (kind == AL_VR_POSITION) {
+            c->position[idx] = value[i];
+            c->target[idx] = value[i] * AL_VR_FACTOR[v];      /* to kernel units (RealTime.set_input) */
+        } else {
             c->scale[idx] = value[i];
             apply_scale(c, idx);
         }
@@ -342,8 +381,15 @@ fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real now, fmi2Real h, fmi2Boolean 
     for (int64_t i = 0; i < 2 * k + 2; i++) c->ybak[i] = c->y[i];
     for (int64_t i = 0; i < c->n; i++) c->qbak[i] = c->out[qo + i];
     c->heldbak = c->held;
+    double *driven = c->DF + c->m->FO[AL_DRIVEN];
+    for (int64_t i = 0; i < k; i++) {
+        c->dbak[i] = c->start[i];
+        c->dbak[k + i] = c->second[i];
+        c->dbak[2 * k + i] = driven[2 * i + 1];
+    }
     for (long long s = 0; s < steps; s++) {
-        int64_t st = al_step(c->m, c->w, c->DF, c->y, &c->held, c->fext, c->dt, c->out);
+        int64_t st = al_step(c->m, c->w, c->DF, c->y, &c->held, c->fext, c->dt, c->target, c->start, c->second,
+                             c->out);
         if (st != -1) {
             failure(c, st, c->t0 + (c->steps + s) * c->dt);
             say(c, fmi2Error, "logStatusError", "fmi2DoStep: the state stays at the communication point t = %g s",
@@ -351,6 +397,11 @@ fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real now, fmi2Real h, fmi2Boolean 
             for (int64_t i = 0; i < 2 * k + 2; i++) c->y[i] = c->ybak[i];
             for (int64_t i = 0; i < c->n; i++) c->out[qo + i] = c->qbak[i];
             c->held = c->heldbak;
+            for (int64_t i = 0; i < k; i++) {
+                c->start[i] = c->dbak[i];
+                c->second[i] = c->dbak[k + i];
+                driven[2 * i + 1] = c->dbak[2 * k + i];
+            }
             c->fresh = 0;
             return fmi2Error;
         }
