@@ -1,9 +1,9 @@
 """The numba kernels, at module level so that numba caches them on disk.
 
-- :func:`run`: the closed-form kinematics of :mod:`aerolink.closedform`, sample by
+- :func:`run_with`: the closed-form kinematics of :mod:`aerolink.closedform`, sample by
   sample (see that module for the method);
 - :func:`equations` and :func:`derivative`: the reduced equations of motion of
-  :mod:`aerolink.reduced`, built on :func:`run`.
+  :mod:`aerolink.reduced`, built on :func:`run_with`.
 
 Imported lazily (by ``closedform.kernel()`` and ``reduced.Compiled``), so that
 importing aerolink stays cheap.  The first call compiles (a few seconds), later
@@ -83,8 +83,8 @@ def run_size(nb, n, nrod, nops):
 
 
 @numba.njit(cache=True, fastmath=False)
-def run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
-        q, qd, qdd, X, V, A, BS, ratio, failed):
+def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
+             q, qd, qdd, X, V, A, BS, ratio, failed, work):
     """Solve every sample n of the driver values c, cd, cdd (N, nd) into
     q, qd, qdd (N, n), X, V, A (N, np, 3) and the rod blocks' toggle ratios
     (N, ops); q_start (n,) is the configuration the first sample continues
@@ -92,17 +92,8 @@ def run(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, 
     dimension G: 1 for one linkage along a motion, N for N variants, one
     per sample, each continuing from q_start.  Returns (sample, op) of the
     first dead centre, or (-1, -1); with variants, a variant with no real
-    root is marked in failed (N,) and filled with NaN instead."""
-    work = np.empty(run_size(parent.shape[0], q_start.shape[0], L0.shape[1], ops.shape[0]))
-    return run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
-                    q, qd, qdd, X, V, A, BS, ratio, failed, work)
-
-
-@numba.njit(cache=True, fastmath=False)
-def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, c, cd, cdd, q_start,
-             q, qd, qdd, X, V, A, BS, ratio, failed, work):
-    """:func:`run` on a float workspace of at least :func:`run_size` entries (it allocates
-    nothing; the workspace's contents on entry do not matter)."""
+    root is marked in failed (N,) and filled with NaN instead.  work: floats, at
+    least :func:`run_size` (their contents on entry do not matter; nothing is allocated)."""
     N = c.shape[0]
     G = pat.shape[0]
     nb = parent.shape[0]

@@ -275,13 +275,20 @@ def geometry(ops, origin, axis, point_at, length, ratios=(), vectors=None) -> Ge
 
 @functools.cache
 def kernel():
-    """The compiled kernel (numba compiles it on first use and caches it on disk)."""
+    """The compiled kernel, :func:`aerolink._kernels.run_with` (numba compiles it on first
+    use and caches it on disk), and :func:`aerolink._kernels.run_size`, its workspace's
+    length."""
     from ._compile import watch
-    from ._kernels import run
+    from ._kernels import run_size, run_with
 
     watch()
 
-    return run
+    return run_with, run_size
+
+
+def workspace(prog, cm) -> np.ndarray:
+    """The kernel's float workspace for program prog of compiled model cm."""
+    return np.empty(kernel()[1](len(cm.body_parent), cm.n, prog.geometry.length.shape[1], len(prog.ops)))
 
 
 _NO_BODIES = np.zeros((0, 0, 24))
@@ -323,10 +330,10 @@ def solve(prog: Program, cm: CompiledModel, c, cd, cdd, q_start=None, geom: Geom
     g = prog.geometry if geom is None else geom
     if g.size not in (1, N):
         raise ValueError(f"{g.size} geometry variants for {N} samples")
-    sample, op = kernel()(prog.ops, g.sign, cm.body_parent, cm.body_joint, g.origin, g.axis, g.skew,
-                          cm.point_body, g.point_at, g.length, cm.driver_rod,
-                          f(c, dtype=float), f(cd, dtype=float), f(cdd, dtype=float), start, q, qd, qdd, X, V, A,
-                          _NO_BODIES, ratio, bad)
+    sample, op = kernel()[0](prog.ops, g.sign, cm.body_parent, cm.body_joint, g.origin, g.axis, g.skew,
+                             cm.point_body, g.point_at, g.length, cm.driver_rod,
+                             f(c, dtype=float), f(cd, dtype=float), f(cdd, dtype=float), start, q, qd, qdd, X, V, A,
+                             _NO_BODIES, ratio, bad, workspace(prog, cm))
     failed = None if sample < 0 else (int(sample), block_name(prog, cm, op))
     if geom is not None and geom.size > 1:
         failed = bad

@@ -779,7 +779,8 @@ class _Stepper:
         if kin.program is not None:
             from . import closedform
 
-            self.kernel = closedform.kernel()
+            self.kernel = closedform.kernel()[0]
+            self.work = closedform.workspace(kin.program, cm)
             self.no_bodies = closedform._NO_BODIES
             self.out = [np.zeros((1, n)) for _ in range(3)] + [np.zeros((1, npt, 3)) for _ in range(3)]
             self.ratio = np.zeros((1, len(kin.program.ops)))
@@ -813,7 +814,7 @@ class _Stepper:
         n, _ = self.kernel(p.ops, g.sign, cm.body_parent, cm.body_joint, g.origin, g.axis, g.skew,
                            cm.point_body, g.point_at, g.length, cm.driver_rod,
                            self.c, self.cd, self.cdd, q0, q, qd, qdd, X, V, A, self.no_bodies,
-                           self.ratio, self.failed)
+                           self.ratio, self.failed, self.work)
         if n >= 0:        # a dead centre or no assembly: the solving path raises the full diagnosis
             kin._time.solve(np.array([t]), self.state)
             raise SolveError(f"no closed-form solution at t = {t:g} s")
