@@ -417,10 +417,25 @@ def test_position_input_errors():
 
 
 def test_a_position_input_into_a_stop_is_a_solve_error():
-    # only the stick moves the ailerons: driven past an aileron's stop, nothing can keep it off
+    # only the stick moves the ailerons: driven past an aileron's stop, nothing can keep it off;
+    # the failed step leaves the simulator as it was, so that stepping on (with the input set
+    # back) repeats, bit for bit, a run that never failed
     rt = realtime(SEED_MODEL(), 1e-3, positions=["roll_input"])
     with pytest.raises(SolveError, match="position inputs drive a coordinate into its stop"):
         for i in range(2000):
+            before = rt.state
             rt.set_input("position:roll_input", 0.05 * i)
             rt.step()
-    assert rt.output("q:stick") < 0.05 * 2000
+    failed = i
+    assert 0 < failed < 2000 and rt.output("q:stick") < 0.05 * failed
+    assert np.array_equal(rt.state, before)
+    again = realtime(SEED_MODEL(), 1e-3, positions=["roll_input"])
+    for j in range(failed):
+        again.set_input("position:roll_input", 0.05 * j)
+        again.step()
+    for sim in (rt, again):
+        for v in (0.05 * (failed - 1), 0.05 * (failed - 2), 0.05 * (failed - 3)):
+            sim.set_input("position:roll_input", v)
+            sim.step()
+    assert np.array_equal(rt.state, again.state)
+    assert rt.output("effort:roll_input") == again.output("effort:roll_input")

@@ -187,9 +187,11 @@ def _parser() -> argparse.ArgumentParser:
     fm.add_argument("-o", "--output", required=True, metavar="OUT.fmu")
     fm.add_argument("--dt", type=_finite, default=1e-3, metavar="DT", help="the fixed step, s (default 1e-3)")
     fm.add_argument("--inputs", metavar="NAME[,NAME]", help="inputs to expose (default all: effort:<driver>, "
-                                                             "scale:<surface>)")
+                                                             "scale:<surface>); position:<driver> moves that driver "
+                                                             "by position instead of its effort")
     fm.add_argument("--outputs", metavar="NAME[,NAME]", help="outputs to expose (default all: q:<coordinate>, "
-                                                               "qd:<coordinate>, deflection:<surface>, energy.*)")
+                                                               "qd:<coordinate>, deflection:<surface>, energy.*, and "
+                                                               "effort:<driver> for a driver moved by position)")
     fm.set_defaults(func=_run_fmu)
     return p
 

@@ -55,8 +55,8 @@ SOURCES = Path(__file__).with_name("fmu_c")
 """The C sources every FMU ships (the generated aerolink_layout.h and model_data.c join them)."""
 FLAGS = ("-O2", "-fPIC", "-shared", "-std=c11", "-Wall")
 ENERGIES = ("kinetic", "potential", "dissipated", "applied")
-VR_DT, VR_EFFORT, VR_SCALE, VR_Q, VR_QD, VR_DEFLECTION, VR_ENERGY = range(7)     # aerolink_model.h
-VR_POSITION, VR_EFFORT_OUT = 7, 8                                                   # fmi2_aerolink.c
+VR_DT, VR_EFFORT, VR_SCALE, VR_Q, VR_QD, VR_DEFLECTION, VR_ENERGY, VR_POSITION, VR_EFFORT_OUT = range(9)
+"""The kinds of variable, numbered as aerolink_model.h's enum."""
 
 
 def compiler() -> str | None:

@@ -79,7 +79,7 @@ def _twice_kinetic(out, ys, k):
 @numba.njit(cache=True)
 def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
              y, fx, h, nsteps, every, stop_j, stop_bound, stop_side, stop_e, stop_stick, held, middles, switch,
-             driven, target, start, second, ys, bj, w, M, stages, memo, kfx, out, saved, work, flags, Y, OUT):
+             driven, target, start, second, keep, ys, bj, w, M, stages, memo, kfx, out, saved, work, flags, Y, OUT):
     """Advance y by nsteps steps of h (see the module docstring); fx (3, k): the efforts at a
     step's start, middle and end; held (1,): the stop the state rests on (-1: none), carried
     from step to step; every > 0: y and out after each every-th step into the rows of Y and OUT.
@@ -88,7 +88,8 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
     difference of (start, where it is, target) extrapolated to mid-step with the last step's
     (second); start (k,): where it was at the last step's start.  The last evaluation, at
     the step's end, takes the second difference extrapolated to the end (the acceleration
-    goes to DF's DRIVEN section).
+    goes to DF's DRIVEN section).  keep (4, k): workspace (a failed step puts the driven
+    rates, start, second and accelerations back from it).
     ys, bj, w, M, stages (4, 2k + 2), work and flags: workspace (nothing is allocated).
     memo (1,): 1 where stages[0] holds f(y) at the efforts kfx (k,) and the held stop, as the
     last step's final evaluation leaves it (a step's first stage is then that evaluation).
@@ -117,6 +118,7 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 slot = FO[layout.DRIVEN] + 2 * i + 1
                 if rate != y[k + i] or acc != DF[slot]:
                     memo[0] = 0
+                keep[0, i], keep[1, i], keep[2, i], keep[3, i] = y[k + i], start[i], second[i], DF[slot]
                 y[k + i] = rate
                 DF[slot] = acc
                 start[i] = y[i]
@@ -243,6 +245,10 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
         if status != -1:
             for i in range(nout):                # back to the last good state's evaluation
                 out[i] = saved[i]
+            for i in range(k):                   # and the position inputs' state before the step
+                if driven[i] != 0:
+                    y[k + i], start[i], second[i] = keep[0, i], keep[1, i], keep[2, i]
+                    DF[FO[layout.DRIVEN] + 2 * i + 1] = keep[3, i]
             memo[0] = 0
             return step, status
         held[0] = hs
@@ -349,6 +355,7 @@ class RealTime:
         self._target = np.zeros(self.k)         # the position inputs, kernel units
         self._before = np.zeros(self.k)         # the driven coordinates at the last step's start
         self._second = np.zeros(self.k)         # and the second difference of their inputs there
+        self._keep = np.zeros((4, self.k))      # (the step's workspace for them)
         self._positions = [d for d in cm.driver_names if d in positions]
         stops = _stops(dyn)
         self._stops = stops
@@ -507,7 +514,8 @@ class RealTime:
         done, status = _advance(*c.kernel_args, c.DI, c.IO, self._DF, c.FO, self.y, self._fx, self.dt, n, every,
                                 self._stop_j, self._stop_bound, self._stop_side, self._stop_e, self._stop_stick,
                                 self._held, self._middles,
-                                self._switch, self._driven, self._target, self._before, self._second, self._ys, self._bj, self._w, self._M, self._stages, self._memo, self._kfx,
+                                self._switch, self._driven, self._target, self._before, self._second, self._keep,
+                                self._ys, self._bj, self._w, self._M, self._stages, self._memo, self._kfx,
                                 c.out, self._saved,
                                 c.work, c.flags, Y, OUT)
         self.steps += done
@@ -620,8 +628,8 @@ class _Module(types.ModuleType):
     puts it at the package's attribute of the same name, where ``aerolink.realtime(model)``
     must still build a simulator."""
 
-    def __call__(self, model, dt: float = 1e-3) -> RealTime:
-        return realtime(model, dt)
+    def __call__(self, model, dt: float = 1e-3, positions=()) -> RealTime:
+        return realtime(model, dt, positions)
 
 
 sys.modules[__name__].__class__ = _Module

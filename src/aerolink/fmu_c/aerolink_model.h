@@ -13,7 +13,9 @@ enum {
     AL_VR_Q,           /* output: coordinate INDEX times FACTOR (to the model's units) */
     AL_VR_QD,          /* output: its rate times FACTOR */
     AL_VR_DEFLECTION,  /* output: surface INDEX's deflection, the model's angle unit */
-    AL_VR_ENERGY       /* output: 0 kinetic, 1 potential, 2 dissipated, 3 applied */
+    AL_VR_ENERGY,      /* output: 0 kinetic, 1 potential, 2 dissipated, 3 applied */
+    AL_VR_POSITION,    /* input: driver INDEX's position, model units (FACTOR: kernel units per) */
+    AL_VR_EFFORT_OUT   /* output: the effort driver INDEX's position input takes */
 };
 
 extern const al_model AL_MODEL;

@@ -16,11 +16,6 @@
 
 enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, FAILED };
 
-/* the kinds of variable after aerolink_model.h's (aerolink.fmu numbers them the same) */
-enum {
-    AL_VR_POSITION = AL_VR_ENERGY + 1,   /* input: driver INDEX's position, model units (FACTOR: kernel units per) */
-    AL_VR_EFFORT_OUT                     /* output: the effort driver INDEX's position input takes */
-};
 _Static_assert(AL_VR_POSITION == 7 && AL_VR_EFFORT_OUT == 8, "aerolink.fmu numbers the variable kinds 0 to 8");
 
 static int is_input(int kind) { return kind == AL_VR_EFFORT || kind == AL_VR_SCALE || kind == AL_VR_POSITION; }
