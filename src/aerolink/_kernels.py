@@ -14,6 +14,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 from . import _layout as layout
+from .joints import REVOLUTE
 
 
 # ---- closed-form kinematics ---------------------------------------------------------------
@@ -156,7 +157,7 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 place(R, t, pbody[qq] if pbody[qq] >= 0 else nb, 0, pat, qq, Qx)
                 terms = rssr(og, ug, P0, Qx)
                 abp[i, 0], abp[i, 1] = terms[7], terms[8]
-            pose(R, t, pa, 0, b, joint[b] == 0, origin, skew2, ug, q_start[j], rot, tmp)
+            pose(R, t, pa, 0, b, joint[b] == REVOLUTE, origin, skew2, ug, q_start[j], rot, tmp)
     for n in range(N):
         g = n if G > 1 else 0
         if G > 1:                                            # every sample its own linkage
@@ -193,7 +194,7 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 og[x] = (R[pa, x, 0] * origin[g, b, 0] + R[pa, x, 1] * origin[g, b, 1]
                          + R[pa, x, 2] * origin[g, b, 2] + t[pa, x])
             # spatial axis s = (u, o x u) for a revolute joint, (0, u) for a slider
-            if joint[b] == 0:
+            if joint[b] == REVOLUTE:
                 su[0] = og[1] * ug[2] - og[2] * ug[1]
                 su[1] = og[2] * ug[0] - og[0] * ug[2]
                 su[2] = og[0] * ug[1] - og[1] * ug[0]
@@ -306,7 +307,7 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                     cs = (uc + qj) / Lr                      # cosine between rod and slide
                     ratio[n, i] = np.sqrt(max(0.0, 1.0 - cs * cs))
                 # the moved point at the solved position, and its motion for qd_j = 1
-                if joint[b] == 0:
+                if joint[b] == REVOLUTE:
                     ss, cc_ = np.sin(qj), np.cos(qj)
                     P0x = og[0] + ug[0] * ur + cc_ * p0 + ss * w0
                     P0y = og[1] + ug[1] * ur + cc_ * p1 + ss * w1
@@ -338,7 +339,7 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 vy += dPy * qdj
                 vz += dPz * qdj
             # body state: rotation, translation, twist and its derivative (qdd_j = 0 first)
-            if joint[b] == 0:
+            if joint[b] == REVOLUTE:
                 ss, cc_ = np.sin(qj), np.cos(qj)
                 for x in range(3):
                     for y in range(3):
@@ -392,7 +393,7 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 rx, ry, rz = vx - vQ[0], vy - vQ[1], vz - vQ[2]
                 qddj = (Lrd * Lrd + Lr * Lrdd - (rx * rx + ry * ry + rz * rz)
                         - (ex * (ax - aQ[0]) + ey * (ay - aQ[1]) + ez * (az - aQ[2]))) / den
-            if joint[b] == 0:
+            if joint[b] == REVOLUTE:
                 for x in range(3):
                     al[b, x] += ug[x] * qddj
             for x in range(3):
@@ -516,16 +517,19 @@ def _skew(th, x, y):
 
 
 @numba.njit(inline="always")
-def _ints(D, O, s, width):
-    """Section s of the packed integers, one row per item (see aerolink._layout)."""
-    if width == 0:
-        return D[O[s]:O[s]].reshape((0, 1))
+def _ints(D, O, s):
+    """Section s of the packed integers, one row per item of its declared width
+    (aerolink._layout.INT_WIDTH)."""
+    width = layout.INT_WIDTH[s]
     return D[O[s]:O[s + 1]].reshape(((O[s + 1] - O[s]) // width, width))
 
 
 @numba.njit(inline="always")
-def _floats(D, O, s, width):
-    """Section s of the packed floats, one row per item (see aerolink._layout)."""
+def _floats(D, O, s, width=-1):
+    """Section s of the packed floats, one row per item of its declared width
+    (aerolink._layout.FLOAT_WIDTH), or of width (the hinge-moment tables')."""
+    if width < 0:
+        width = layout.FLOAT_WIDTH[s]
     if width == 0:
         return D[O[s]:O[s]].reshape((0, 1))
     return D[O[s]:O[s + 1]].reshape(((O[s + 1] - O[s]) // width, width))
@@ -601,28 +605,28 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     contents on entry do not matter; nothing is allocated).
     Returns -1, the op index of a dead centre, or SMALL_WORK."""
     k, n, npx, mt, nf = sizes(DI, IO)
-    fb = _ints(DI, IO, layout.FRAMES, 1)[:, 0]
-    spi = _ints(DI, IO, layout.SPRINGS_I, 2)
-    tsi = _ints(DI, IO, layout.TORSIONS_I, 1)[:, 0]
-    sfi = _ints(DI, IO, layout.SURFACES_I, 4)
-    stn = _ints(DI, IO, layout.TABLE_LENGTHS, 1)[:, 0]
-    ldi = _ints(DI, IO, layout.LOADS_I, 3)
-    bui = _ints(DI, IO, layout.BUSHINGS_I, 2)
+    fb = _ints(DI, IO, layout.FRAMES)[:, 0]
+    spi = _ints(DI, IO, layout.SPRINGS_I)
+    tsi = _ints(DI, IO, layout.TORSIONS_I)[:, 0]
+    sfi = _ints(DI, IO, layout.SURFACES_I)
+    stn = _ints(DI, IO, layout.TABLE_LENGTHS)[:, 0]
+    ldi = _ints(DI, IO, layout.LOADS_I)
+    bui = _ints(DI, IO, layout.BUSHINGS_I)
     ns, nt, nsf, nl, nbu = spi.shape[0], tsi.shape[0], sfi.shape[0], ldi.shape[0], bui.shape[0]
     unit = DF[FO[layout.GLOBALS]]
     g = (DF[FO[layout.GLOBALS] + 1], DF[FO[layout.GLOBALS] + 2], DF[FO[layout.GLOBALS] + 3])
-    mass = _floats(DF, FO, layout.MASSES, 1)[:, 0]
-    I0 = _floats(DF, FO, layout.INERTIAS, 9).reshape((nf, 3, 3))
-    com0 = _floats(DF, FO, layout.COMS, 3)
-    spf = _floats(DF, FO, layout.SPRINGS_F, 5)
-    tsf = _floats(DF, FO, layout.TORSIONS_F, 4)
-    sff = _floats(DF, FO, layout.SURFACES_F, 4)
-    su0 = _floats(DF, FO, layout.SURFACE_AXES, 3)
+    mass = _floats(DF, FO, layout.MASSES)[:, 0]
+    I0 = _floats(DF, FO, layout.INERTIAS).reshape((nf, 3, 3))
+    com0 = _floats(DF, FO, layout.COMS)
+    spf = _floats(DF, FO, layout.SPRINGS_F)
+    tsf = _floats(DF, FO, layout.TORSIONS_F)
+    sff = _floats(DF, FO, layout.SURFACES_F)
+    su0 = _floats(DF, FO, layout.SURFACE_AXES)
     stx = _floats(DF, FO, layout.TABLE_X, mt)
     sty = _floats(DF, FO, layout.TABLE_Y, mt)
-    ldf = _floats(DF, FO, layout.LOADS_F, 12)
-    dscale = _floats(DF, FO, layout.DRIVER_SCALES, 1)[:, 0]
-    buf = _floats(DF, FO, layout.BUSHINGS_F, 75)
+    ldf = _floats(DF, FO, layout.LOADS_F)
+    dscale = _floats(DF, FO, layout.DRIVER_SCALES)[:, 0]
+    buf = _floats(DF, FO, layout.BUSHINGS_F)
 
     S = k + 1                       # sample 0: the actual rates; sample 1 + j: unit rate of z_j
     nb, nops, nrod = parent.shape[0], ops.shape[0], L0.shape[1]
@@ -677,7 +681,7 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
             c[s, j] = z[j]
         if s > 0:
             cd[s, s - 1] = 1.0
-    driven = _floats(DF, FO, layout.DRIVEN, 2)
+    driven = _floats(DF, FO, layout.DRIVEN)
     for j in range(k):
         cd[0, j] = zd[j]
         if driven[j, 0] != 0.0:
@@ -960,8 +964,8 @@ def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dr
     qo = k * k + k + 4
     bo = qo + 2 * n
     eo = bo + k * n
-    driven = _floats(DF, FO, layout.DRIVEN, 2)[:, 0]
-    accel = _floats(DF, FO, layout.DRIVEN, 2)[:, 1]
+    driven = _floats(DF, FO, layout.DRIVEN)[:, 0]
+    accel = _floats(DF, FO, layout.DRIVEN)[:, 1]
     kf = 0                                   # the released coordinates, in order
     for i in range(k):
         if driven[i] == 0.0:

@@ -62,6 +62,8 @@ FAILED_FINITE = -4
 FAILED_DRIVEN = -6
 """Status of a step whose position inputs drive a coordinate into a stop that no released
 coordinate can keep it off."""
+_DRIVEN_W = layout.FLOAT_WIDTH[layout.DRIVEN]
+"""The width of a driver's row of the DRIVEN section: (flag, acceleration)."""
 
 
 @numba.njit(inline="always")
@@ -115,7 +117,7 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 d2 = (target[i] - 2.0 * y[i] + start[i]) / (h * h)     # u'' half a step back
                 acc = 1.5 * d2 - 0.5 * second[i]
                 rate = (target[i] - y[i]) / h - 0.5 * h * acc
-                slot = FO[layout.DRIVEN] + 2 * i + 1
+                slot = FO[layout.DRIVEN] + _DRIVEN_W * i + 1
                 if rate != y[k + i] or acc != DF[slot]:
                     memo[0] = 0
                 keep[0, i], keep[1, i], keep[2, i], keep[3, i] = y[k + i], start[i], second[i], DF[slot]
@@ -144,7 +146,7 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
             else:
                 for i in range(k):               # the driven accelerations at the step's end
                     if driven[i] != 0:
-                        slot = FO[layout.DRIVEN] + 2 * i + 1
+                        slot = FO[layout.DRIVEN] + _DRIVEN_W * i + 1
                         DF[slot] = 2.0 * DF[slot] - second[i]       # 2 d2 - (the last step's d2)
                 for i in range(m):
                     ys[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -248,7 +250,7 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
             for i in range(k):                   # and the position inputs' state before the step
                 if driven[i] != 0:
                     y[k + i], start[i], second[i] = keep[0, i], keep[1, i], keep[2, i]
-                    DF[FO[layout.DRIVEN] + 2 * i + 1] = keep[3, i]
+                    DF[FO[layout.DRIVEN] + _DRIVEN_W * i + 1] = keep[3, i]
             memo[0] = 0
             return step, status
         held[0] = hs
@@ -351,7 +353,7 @@ class RealTime:
             if dyn.forces[cm.driver_names.index(d)] is not None:
                 raise ModelError(f"drivers.{d}.force", "a driver moved by a position input cannot have a force law")
         self._driven = np.array([1 if d in positions else 0 for d in cm.driver_names], dtype=np.int64)
-        self._DF[c.FO[layout.DRIVEN]:c.FO[layout.DRIVEN + 1]:2] = self._driven     # (flag, acceleration) rows
+        self._DF[c.FO[layout.DRIVEN]:c.FO[layout.DRIVEN + 1]:_DRIVEN_W] = self._driven     # (flag, acceleration) rows
         self._target = np.zeros(self.k)         # the position inputs, kernel units
         self._before = np.zeros(self.k)         # the driven coordinates at the last step's start
         self._second = np.zeros(self.k)         # and the second difference of their inputs there
@@ -434,7 +436,7 @@ class RealTime:
         self._target[on] = self._before[on] = z0[on]     # the position inputs start where they are, at rest
         self._second[:] = 0.0
         zd0[on] = 0.0
-        self._DF[c.FO[layout.DRIVEN] + 1:c.FO[layout.DRIVEN + 1]:2] = 0.0
+        self._DF[c.FO[layout.DRIVEN] + 1:c.FO[layout.DRIVEN + 1]:_DRIVEN_W] = 0.0
         y = np.concatenate([z0, zd0, [0.0, 0.0]])
         c.out[:] = 0.0                          # the kinematics starts from the design position
         fext = self._input + self.dyn.force_laws(0.0) if self._laws else self._input.copy()
