@@ -9,14 +9,16 @@
 - Cylindrical and planar joints: the body's points follow
   X = o + sum s_k e_k + R(n, theta) (x - o), and their velocities and
   accelerations are its time derivatives, written out here by hand.
-- Every kind: its coordinates, Table 1 symbol and equation count, and bad input.
+- Every kind: its coordinates, Table 1 symbol and equation count, and bad input;
+  its capabilities (hinge, slide, friction law, varied axis, angle coordinates)
+  against its screws, so the two cannot drift apart.
 """
 import numpy as np
 import pytest
 
 import aerolink as al
 from aerolink.errors import ModelError
-from aerolink.joints import KINDS
+from aerolink.joints import FIXED, KINDS, PRISMATIC, REVOLUTE
 from aerolink.rotations import rotation
 
 
@@ -161,6 +163,43 @@ def test_every_kind_names_its_coordinates_and_counts_its_freedoms(kind):
     assert len(k.names) == len(k.angle) == 6 - k.equations
     assert len(set(k.names)) == len(k.names)
     assert k.coordinates("b") == (("b",) if k.names == ("",) else tuple(f"b.{n}" for n in k.names))
+
+
+# one joint of each kind, off the global axes and origin (a kind added without one fails here)
+_SAMPLES = {
+    "revolute": {"origin": [10, -20, 5], "axis": [0.2, 1, 0.1]},
+    "prismatic": {"origin": [3, 4, 5], "axis": [1, 0, 1]},
+    "fixed": {},
+    "universal": {"origin": [1, 2, 3], "axes": [[0, 0, 1], [1, 1, 0]]},
+    "cylindrical": {"origin": [1, 2, 3], "axis": [0.3, 0, 1]},
+    "planar": {"origin": [1, 2, 3], "normal": [0, 1, 1]},
+    "spherical": {"origin": [1, 2, 3], "sequence": "yzx"},
+    "free": {"origin": [10, 0, 0]},
+}
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_every_kind_states_its_capabilities_as_its_screws_do(kind):
+    """hinge, slide, friction_law and varies_axis (what statics, friction, members, cables,
+    study and the model check read instead of the joint's type) follow from the screws."""
+    k = KINDS[kind]
+    assert set(_SAMPLES) == set(KINDS)
+    assert isinstance(k.hinge, bool) and isinstance(k.slide, bool) and isinstance(k.varies_axis, bool)
+    assert k.friction_law in ("pin", "slide", None)
+    j = k.schema.model_validate({"type": kind, "parent": "ground"} | _SAMPLES[kind])
+    s = [x for x in k.screws(j, "b") if x.code != FIXED]
+    assert [x.code == REVOLUTE for x in s] == list(k.angle)       # an angle coordinate is a turn
+    one = s[0] if len(s) == 1 else None
+    assert k.hinge == (one is not None and one.code == REVOLUTE)
+    assert k.slide == (one is not None and one.code == PRISMATIC)
+    assert not (k.hinge and k.slide)
+    if k.hinge or k.slide:                  # the axis (and a hinge's origin) the analyses read off the joint
+        np.testing.assert_allclose(one.axis, np.asarray(j.axis) / np.linalg.norm(j.axis), rtol=0, atol=1e-15)
+        if k.hinge:
+            np.testing.assert_allclose(one.origin, j.origin, rtol=0, atol=0)
+    assert k.friction_law == ("pin" if k.hinge else "slide" if k.slide else None)
+    assert ("friction" in k.schema.model_fields) == (k.friction_law is not None)
+    assert k.varies_axis == ("axis" in k.schema.model_fields and one is not None)
 
 
 def test_bad_joints_are_named():

@@ -64,6 +64,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ModelError, SolveError
+from .joints import kind as joint_kind
 
 __all__ = [
     "Route",
@@ -872,7 +873,7 @@ def _circuit(model, name, c, placed):
         rate = {}
         for j, phi in ((0, 0), (-1, 1)):
             b, pul = p.bodies[j], p.pulleys[j]
-            if b == model.ground or model.bodies[b].joint.type != "revolute":
+            if b == model.ground or not joint_kind(model.bodies[b].joint).hinge:
                 raise ModelError(f"pulleys.{pul}.body", f"a circuit's quadrant turns with a body on a revolute "
                                  f"joint; {b} is " + ("the ground" if b == model.ground else
                                                       f"on a {model.bodies[b].joint.type} joint"))

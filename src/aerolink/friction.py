@@ -68,6 +68,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import ModelError
+from .joints import kind as joint_kind
 
 SLIP = 1e-4
 """Slip velocity v_s of the regularised Coulomb law f = -T tanh(qd / v_s): rad/s for a
@@ -81,7 +82,7 @@ def joints_with_friction(model) -> list[str]:
 
 def _check_slider(model, b) -> None:
     jt = model.bodies[b].joint
-    if jt.type != "revolute" and jt.parent != model.ground:
+    if joint_kind(jt).friction_law != "pin" and jt.parent != model.ground:
         raise ModelError(f"bodies.{b}.joint.friction", "friction of a slider on a moving parent is not "
                          "taken yet (only on the ground)")
 
@@ -93,7 +94,7 @@ def joint_friction(model, b: str, reaction) -> np.ndarray:
     jt = model.bodies[b].joint
     f = jt.friction
     F = np.asarray(reaction, dtype=float)[:, :3]
-    if jt.type == "revolute":
+    if joint_kind(jt).friction_law == "pin":
         return f.mu * f.pin_radius * np.linalg.norm(F, axis=1) + f.preload
     a = np.asarray(jt.axis, dtype=float) / np.linalg.norm(jt.axis)
     return f.mu * np.linalg.norm(F - np.outer(F @ a, a), axis=1) + f.preload
@@ -109,7 +110,7 @@ def friction_effort(model, res, reaction: dict, driver: str) -> np.ndarray:
     for b in joints_with_friction(model):
         rate = np.abs(res.qd[:, res.coordinates.index(b)]) * per_u
         T = joint_friction(model, b, reaction[b])
-        out += T * rate * (k if model.bodies[b].joint.type == "revolute" else 1.0)
+        out += T * rate * (k if joint_kind(model.bodies[b].joint).angle[0] else 1.0)
     return out
 
 
@@ -168,7 +169,7 @@ def dynamics_joints(model, cm) -> tuple:
     for b in joints_with_friction(model):
         _check_slider(model, b)
         f = model.bodies[b].joint.friction
-        slip = SLIP if model.bodies[b].joint.type == "revolute" else SLIP * model.size()
+        slip = SLIP if joint_kind(model.bodies[b].joint).angle[0] else SLIP * model.size()
         out.append(Joint(b, cm.coordinates.index(b), f.mu, slip))
     return tuple(out)
 

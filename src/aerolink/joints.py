@@ -9,6 +9,12 @@ A body hangs on its parent by one tree joint (``bodies.<b>.joint``, keyed by its
   (``column.slide``, ``column.turn``), in columns, drivers and ``initial``;
 - its Table 1 symbol and the number of equations it removes from a free body's
   six freedoms;
+- what the analyses ask of it, as capabilities rather than by its name: whether it
+  is a *hinge* (one rotation about ``axis`` through ``origin``: a surface's hinge, a
+  cable circuit's quadrant) or a *slide* (one translation along ``axis``), its
+  friction law (``"pin"``, ``"slide"`` or none) and whether its axis can vary in a
+  design study (``varies_axis``); ``tests/test_joints.py`` checks each against the
+  kind's screws;
 - its *screws*: the joint as a chain of elementary revolute, prismatic or fixed
   motions, each with its axis and origin at the design position.  The screws are
   the joint's kernel code: the local transform (Rodrigues' formula about a
@@ -83,11 +89,13 @@ class _Limits(Strict):
     @model_validator(mode="after")
     def _friction(self):
         f = self.friction
-        if f is not None and getattr(self, "type", None) == "revolute" and f.mu > 0 and f.pin_radius == 0:
+        k = KINDS.get(getattr(self, "type", None))
+        law = None if k is None else k.friction_law
+        if f is not None and law == "pin" and f.mu > 0 and f.pin_radius == 0:
             raise ValueError("a revolute joint's friction needs its 'pin_radius' (the torque is mu pin_radius |R|)")
-        if f is not None and getattr(self, "type", None) == "prismatic" and f.pin_radius:
+        if f is not None and law == "slide" and f.pin_radius:
             raise ValueError("a slider's friction takes no 'pin_radius' (its force is mu |R_n| + preload)")
-        if self.free_play and getattr(self, "type", None) == "prismatic":
+        if self.free_play and k is not None and k.slide:
             raise ValueError("free_play: a slider's play is not taken yet (a revolute's pin clearance is)")
         return self
 
@@ -218,6 +226,15 @@ class Kind:
     screws: object                        # (joint, body) -> list[Screw], the last one carrying the body
     limits: bool = False                  # takes min/max stops on its coordinate
     turns: int = -1                       # first of three Cardan turns (spherical, free): charts can change
+    hinge: bool = False                   # one rotation about its ``axis`` through its ``origin``, nothing else
+    slide: bool = False                   # one translation along its ``axis``, nothing else
+    friction_law: str | None = None       # its ``friction`` (:class:`Friction`): "pin", a torque about the
+                                          # hinge; "slide", a force along the slide; None: takes none
+
+    @property
+    def varies_axis(self) -> bool:
+        """Its ``axis`` is its one screw's, so a design study may tilt it alone (:mod:`aerolink.study`)."""
+        return self.hinge or self.slide
 
     def coordinates(self, body: str) -> tuple:
         return tuple(body if n == "" else f"{body}.{n}" for n in self.names)
@@ -273,8 +290,9 @@ def _free(j, body):
 
 
 KINDS = {k.type: k for k in (
-    Kind("revolute", RevoluteJoint, "R", 5, ("",), (True,), _revolute, limits=True),
-    Kind("prismatic", PrismaticJoint, "P", 5, ("",), (False,), _prismatic, limits=True),
+    Kind("revolute", RevoluteJoint, "R", 5, ("",), (True,), _revolute, limits=True, hinge=True, friction_law="pin"),
+    Kind("prismatic", PrismaticJoint, "P", 5, ("",), (False,), _prismatic, limits=True, slide=True,
+         friction_law="slide"),
     Kind("fixed", FixedJoint, "F", 6, (), (), _fixed),
     Kind("universal", UniversalJoint, "U", 4, ("turn1", "turn2"), (True, True), _universal),
     Kind("cylindrical", CylindricalJoint, "C", 4, ("slide", "turn"), (False, True), _cylindrical),

@@ -43,6 +43,7 @@ import numpy as np
 
 from .elements import with_point_mass
 from .errors import ModelError
+from .joints import kind as joint_kind
 
 
 def compliant_rods(model) -> list[str]:
@@ -247,7 +248,7 @@ def _surface(model, surface: str | None) -> tuple[str, str | None]:
         surface = next(iter(model.surfaces))
     if surface in model.surfaces:
         return model.surfaces[surface].body, surface
-    if surface in model.bodies and model.bodies[surface].joint.type == "revolute":
+    if surface in model.bodies and joint_kind(model.bodies[surface].joint).hinge:
         return surface, None
     raise ModelError("surface", f"unknown surface '{surface}' (surfaces: {', '.join(model.surfaces) or 'none'}; "
                      "or a body on a revolute joint)")

@@ -55,6 +55,7 @@ from .elements import (
 )
 from .errors import ModelError, SolveError
 from ._schema import real_array
+from .joints import kind as joint_kind
 from .kinematics import Kinematics, KinematicsResult, unique_columns
 from .sizing import margin, rod_lengths, sized_rods, stress
 from .tables import ColumnTable
@@ -243,7 +244,7 @@ def variants_refusal(model, points=(), axes=()) -> str | None:
         return "a closure's friction is solved on the model's design geometry"
     for b in axes:
         jt = model.bodies[b].joint
-        if getattr(jt, "friction", None) is not None and jt.type != "revolute":
+        if getattr(jt, "friction", None) is not None and joint_kind(jt).friction_law != "pin":
             return f"the friction of {b}'s slide is taken along its design axis"
     for name, el in model.elements.items():
         if el.type == "spring" and el.free_length is None and set(el.between) & points:

@@ -69,6 +69,7 @@ from pydantic import BeforeValidator, Field, PrivateAttr, field_validator, model
 from ._schema import Name, Num, Strict
 from .constraints import kind as closure_kind
 from .errors import ModelError
+from .joints import kind as joint_kind
 from .kinematics import Kinematics
 from .yamlio import locate
 
@@ -505,7 +506,7 @@ def _parameters(model, kin, study) -> list[_Param]:
         elif len(parts) == 3 and parts[0] == "constraints" and parts[2] == "length" and parts[1] in cm.rod_names:
             out.append(_Param(path, "length", parts[1], (path,), np.array([model.rod_length(parts[1])]), spec))
         elif (len(parts) == 4 and parts[0] == "bodies" and parts[2:] == ["joint", "axis"] and parts[1] in model.bodies
-              and model.bodies[parts[1]].joint.type in ("revolute", "prismatic")):
+              and joint_kind(model.bodies[parts[1]].joint).varies_axis):
             out.append(_Param(path, "axis", parts[1], (f"{path}.tilt1", f"{path}.tilt2"),
                               np.asarray(model.bodies[parts[1]].joint.axis, dtype=float), spec))
         else:
