@@ -160,14 +160,14 @@ def _parser() -> argparse.ArgumentParser:
     cv.add_argument("output", metavar="OUT", help="file to write (.yaml, .yml, .adm); written whole or not at all")
     cv.set_defaults(func=_run_convert)
     c.set_defaults(func=_run_check)
-    s.set_defaults(func=_run_motion)
-    w.set_defaults(func=_run_motion)
+    s.set_defaults(func=_run_simulate)
+    w.set_defaults(func=_run_sweep)
     ld.set_defaults(func=_run_loads)
     eq.set_defaults(func=_run_equations)
     rp.set_defaults(func=_run_report)
-    iv.set_defaults(func=_run_dynamics)
+    iv.set_defaults(func=_run_inverse)
     dy.set_defaults(func=_run_dynamics)
-    mo.set_defaults(func=_run_dynamics)
+    mo.set_defaults(func=_run_modes)
     sd.set_defaults(func=_run_study)
     op.set_defaults(func=_run_optimize)
     rg.set_defaults(func=_run_rig)
@@ -313,16 +313,29 @@ def _progress(total: int, kin):
     return Progress(console=Console(stderr=True), transient=True)
 
 
-def _run_motion(args, model, session) -> int:
+def _run_simulate(args, model, session) -> int:
+    output, plot = _motion_files(args, session)
+    return _motion(args, model, session, output, plot, _times(args.t_end, args.dt, "simulate"), None)
+
+
+def _run_sweep(args, model, session) -> int:
+    output, plot = _motion_files(args, session)
+    return _motion(args, model, session, output, plot, _sweep_values(args, model, "sweep"), args.driver)
+
+
+def _motion_files(args, session) -> tuple:
+    """The table and plot files of simulate and sweep (staged; None where not asked)."""
+    output = session.file(args.output, "--output", TABLES)
+    plot = session.file(args.plot, "--plot", _plot_formats() if args.plot is not None else None)
+    return output, plot
+
+
+def _motion(args, model, session, output, plot, values, driver) -> int:
+    """Kinematics at `values`: times (driver None) or the values of `driver`, streamed in
+    chunks to `output`, plotted to `plot`, summarised on standard output."""
     from .kinematics import CHUNK, Kinematics, KinematicsResult
     from .tables import TableWriter
 
-    output = session.file(args.output, "--output", TABLES)
-    plot = session.file(args.plot, "--plot", _plot_formats() if args.plot is not None else None)
-    if args.command == "simulate":
-        values, driver = _times(args.t_end, args.dt, "simulate"), None
-    else:
-        values, driver = _sweep_values(args, model), args.driver
     kin = Kinematics(model, args.method)
     variable = "time" if driver is None else "input"
     columns = _column_list(args.columns, KinematicsResult.column_names(variable, kin.cm.coordinates,
@@ -475,61 +488,77 @@ def _run_travel(args, model, session) -> int:
     return 0
 
 
-def _run_dynamics(args, model, session) -> int:
+def _run_modes(args, model, session) -> int:
     import numpy as np
 
-    from .dynamics import Dynamics, inverse
+    from .dynamics import Dynamics
+
+    dyn = Dynamics(model)
+    if args.at is not None and len(args.at) != dyn.k:
+        raise ModelError("--at", f"needs {dyn.k} value(s), one per driver ({', '.join(dyn.cm.driver_names)})")
+    lock = [x.strip() for x in args.lock.split(",") if x.strip()] if args.lock else []
+    res = dyn.modes(args.at, lock=lock)
+    freq = res.frequencies
+    if args.json:
+        session.say(json.dumps({"frequencies": freq.tolist(), "coordinates": list(res.coordinates),
+                                "units": list(res.units), "shapes": res.shapes.T.tolist(),
+                                "normalised": res.normalised.T.tolist(), "warnings": list(res.warnings)},
+                               indent=2))
+        return 0
+    session.say("natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in freq))
+    if len(freq):
+        session.say("mode shapes, in the coordinates' units, each scaled to a largest component of 1:")
+        session.say(f"{'coordinate':<20} {'unit':<5} " + " ".join(f"{f'mode {i + 1}':>10}" for i in range(len(freq))))
+        for j, (name, unit) in enumerate(zip(res.coordinates, res.units)):
+            session.say(f"{name:<20} {unit:<5} " + " ".join(f"{x:>10.4f}" for x in res.normalised[j]))
+    for w in res.warnings:
+        session.say(f"warning: {w}")
+    if np.any(freq < 0):
+        session.say("warning: negative values are modes of negative stiffness: the position is not a "
+                    "stable equilibrium")
+    return 0
+
+
+def _run_inverse(args, model, session) -> int:
+    from .dynamics import inverse
+
+    output = session.file(args.output, "--output", TABLES)
+    times = _times(args.t_end, args.dt, "inverse")
+    res = inverse(model, times)
+    return _time_columns(session, output, times, res.kinematics.columns() | res.columns())
+
+
+def _run_dynamics(args, model, session) -> int:
+    from .dynamics import Dynamics
+
+    output = session.file(args.output, "--output", TABLES)
+    times = _times(args.t_end, args.dt, "dynamics")
+    if args.fixed_step is not None:
+        from .realtime import realtime
+
+        h = args.fixed_step
+        if args.method is not None or args.stiff or args.rtol is not None:
+            raise ModelError("--fixed-step", "is RK4 at a fixed step: it takes no --method, --stiff or --rtol")
+        if not h > 0:
+            raise ModelError("--fixed-step", f"must be a positive time step, got {h:g}")
+        every = round(args.dt / h)
+        if every < 1 or abs(every * h - args.dt) > 1e-9 * args.dt:
+            raise ModelError("--dt", f"must be a whole multiple of --fixed-step {h:g} s, got {args.dt:g}")
+        cols = realtime(model, h).run(times[-1], every).columns()
+    else:
+        rtol = 1e-8 if args.rtol is None else args.rtol
+        if not 0 < rtol < 1:
+            raise ModelError("--rtol", f"must be between 0 and 1, got {rtol:g}")
+        res = Dynamics(model).run(times, rtol, "Radau" if args.stiff else args.method)
+        cols = res.columns()
+    return _time_columns(session, output, times, cols)
+
+
+def _time_columns(session, output, times, cols) -> int:
+    """Write the columns of a run over `times` to `output` (if any) and print the range
+    of its efforts, forces, energies, coordinates and tensions (inverse, dynamics)."""
     from .tables import TableWriter
 
-    if args.command == "modes":
-        dyn = Dynamics(model)
-        if args.at is not None and len(args.at) != dyn.k:
-            raise ModelError("--at", f"needs {dyn.k} value(s), one per driver ({', '.join(dyn.cm.driver_names)})")
-        lock = [x.strip() for x in args.lock.split(",") if x.strip()] if args.lock else []
-        res = dyn.modes(args.at, lock=lock)
-        freq = res.frequencies
-        if args.json:
-            session.say(json.dumps({"frequencies": freq.tolist(), "coordinates": list(res.coordinates),
-                                    "units": list(res.units), "shapes": res.shapes.T.tolist(),
-                                    "normalised": res.normalised.T.tolist(), "warnings": list(res.warnings)},
-                                   indent=2))
-            return 0
-        session.say("natural frequencies [Hz]: " + ", ".join(f"{f:.6g}" for f in freq))
-        if len(freq):
-            session.say("mode shapes, in the coordinates' units, each scaled to a largest component of 1:")
-            session.say(f"{'coordinate':<20} {'unit':<5} " + " ".join(f"{f'mode {i + 1}':>10}" for i in range(len(freq))))
-            for j, (name, unit) in enumerate(zip(res.coordinates, res.units)):
-                session.say(f"{name:<20} {unit:<5} " + " ".join(f"{x:>10.4f}" for x in res.normalised[j]))
-        for w in res.warnings:
-            session.say(f"warning: {w}")
-        if np.any(freq < 0):
-            session.say("warning: negative values are modes of negative stiffness: the position is not a "
-                        "stable equilibrium")
-        return 0
-    output = session.file(args.output, "--output", TABLES)
-    times = _times(args.t_end, args.dt, args.command)
-    if args.command == "inverse":
-        res = inverse(model, times)
-        cols = res.kinematics.columns() | res.columns()
-    else:
-        if args.fixed_step is not None:
-            from .realtime import realtime
-
-            h = args.fixed_step
-            if args.method is not None or args.stiff or args.rtol is not None:
-                raise ModelError("--fixed-step", "is RK4 at a fixed step: it takes no --method, --stiff or --rtol")
-            if not h > 0:
-                raise ModelError("--fixed-step", f"must be a positive time step, got {h:g}")
-            every = round(args.dt / h)
-            if every < 1 or abs(every * h - args.dt) > 1e-9 * args.dt:
-                raise ModelError("--dt", f"must be a whole multiple of --fixed-step {h:g} s, got {args.dt:g}")
-            cols = realtime(model, h).run(times[-1], every).columns()
-        else:
-            rtol = 1e-8 if args.rtol is None else args.rtol
-            if not 0 < rtol < 1:
-                raise ModelError("--rtol", f"must be between 0 and 1, got {rtol:g}")
-            res = Dynamics(model).run(times, rtol, "Radau" if args.stiff else args.method)
-            cols = res.columns()
     if output:
         with TableWriter(output) as out:
             out.write(cols)
@@ -660,12 +689,13 @@ def _rewritten(path: str, model) -> str:
     return update_text(Path(path).read_text(encoding="utf-8"), model)
 
 
-def _sweep_values(args, model) -> np.ndarray:
+def _sweep_values(args, model, command: str) -> np.ndarray:
+    """The values of --driver from --from to --to in --steps, within `command`'s limit."""
     import numpy as np
 
     if args.steps < 1:
         raise ModelError("--steps", f"must be at least 1, got {args.steps}")
-    _count(args.steps, "--steps", args.command)
+    _count(args.steps, "--steps", command)
     model.check_driver(args.driver, "--driver")
     return np.linspace(args.start, args.stop, args.steps)
 
@@ -699,9 +729,9 @@ def _run_loads(args, model, session) -> int:
         else:
             if not math.isfinite(force):
                 raise ModelError("--pilot-force", f"must be a finite force or a preset, got {args.pilot_force!r}")
-        res = pilot_case(model, args.driver, _sweep_values(args, model), args.grip, force, args.lock)
+        res = pilot_case(model, args.driver, _sweep_values(args, model, "loads"), args.grip, force, args.lock)
     else:
-        res = loads(model, args.driver, _sweep_values(args, model))
+        res = loads(model, args.driver, _sweep_values(args, model, "loads"))
     cols = res.columns()
     if output:
         with TableWriter(output) as out:
