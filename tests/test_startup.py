@@ -119,3 +119,18 @@ def test_no_notice_off_a_terminal(tmp_path):
     p = run(NOTICE, {"NUMBA_CACHE_DIR": str(tmp_path)})  # stderr is a pipe here
     check_rotation_vectors(p.stdout)
     assert notice_lines(p.stderr) == [], p.stderr
+
+
+LATE = ("aerolink.dynamics", "aerolink.forward", "aerolink.modes", "aerolink.reduced", "aerolink._kernels")
+"""The dynamics and its kernels: what `check` has no use for (numba and scipy are
+checked above)."""
+
+
+def test_check_imports_no_dynamics_module():
+    p = run("import sys\nfrom aerolink.cli import main\n"
+            f"assert main(['check', {SEED!r}]) == 0\n"
+            "import json\nprint('AEROLINK ' + json.dumps(sorted(m for m in sys.modules if m.startswith('aerolink'))))")
+    line = [x for x in p.stdout.splitlines() if x.startswith("AEROLINK ")]
+    loaded = set(json.loads(line[0][9:]))
+    assert "aerolink.cli" in loaded and "aerolink.structure" in loaded
+    assert loaded.isdisjoint(LATE), loaded & set(LATE)
