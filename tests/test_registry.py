@@ -4,10 +4,19 @@ EXAMPLES holds one model per registered kind; a kind added to a registry
 without an example here fails `test_every_kind_has_an_example`, and each example
 runs through check, kinematics (closed form where it applies, and Newton),
 statics, inverse dynamics, forward dynamics (compiled where it applies, and
-general), modes, equations and the report.  Where two routes compute the same
+general), modes, equations, the report, the travel summary, the pilot-force case
+and a tiny study with a loads response.  Where two routes compute the same
 thing they must agree: closed form and Newton to 1e-9, statics and inverse
 dynamics at rest to 1e-9 (relative), compiled and general forward dynamics to
-1e-10 (at rtol 1e-12).
+1e-10 (at rtol 1e-12); the travel's ends and transmission angles equal a Newton
+sweep's, the pilot case's lock equals the statics' effort less the grip force's
+virtual work (a Newton sweep's grip velocity), and the study's effort equals
+`loads` of each sample built as a model of its own, to 1e-9.
+
+ROUTES names the kinematics method and forward-dynamics route each kind takes, so
+that a kind that loses its closed form or compiled route fails here instead of
+falling back unseen; REFUSED names each route a kind cannot take and the one-line
+error it is refused with.
 """
 import copy
 
@@ -18,9 +27,12 @@ import aerolink as al
 from aerolink.constraints import KINDS as CLOSURES
 from aerolink.dynamics import Dynamics, inverse
 from aerolink.equations import equations
+from aerolink.errors import ModelError, SolveError
 from aerolink.joints import KINDS as JOINTS
 from aerolink.report import report_html
-from aerolink.statics import loads
+from aerolink.statics import loads, pilot_case
+from aerolink.study import StudyFile, run_study
+from aerolink.travel import SAMPLES, SEARCH_ANGLE, SEARCH_LENGTH, travel
 
 
 def _body(joint, com, mass=2.0, inertia=(3e3, 4e3, 5e3, 100.0, -50.0, 20.0)):
@@ -110,8 +122,35 @@ EXAMPLES = {
 }
 
 
+_FAST = ("closed-form", "compiled")
+_GENERAL = ("newton", "general")
+ROUTES = {key: _FAST for key in EXAMPLES} | {
+    ("closure", kind): _GENERAL for kind in ("spherical", "revolute", "cylindrical", "translational")}
+"""(Kinematics(model).method, Dynamics(model).route) of each kind's example."""
+
+_NEWTON_STUDY = "studies need the closed-form path, and this linkage is solved by Newton"
+REFUSED = {
+    (("joint", "fixed"), "travel"): "driver: the model has 0 drivers; name one",
+    (("joint", "fixed"), "pilot"): "lock: body 'b' has a fixed joint, which has no coordinate",
+    (("joint", "fixed"), "study"): "travel.driver: unknown driver 'd0' (the model has none)",
+} | {(key, "study"): _NEWTON_STUDY for key, route in ROUTES.items() if route == _GENERAL}
+"""(kind, route): the one-line ModelError the route refuses the kind's example with."""
+
+
+def _refused(key, route, call):
+    """None where `route` takes the example (then `call()`'s result), else assert the
+    refusal is REFUSED's one-line error."""
+    if (key, route) not in REFUSED:
+        return call()
+    with pytest.raises(ModelError) as e:
+        call()
+    assert str(e.value) == REFUSED[key, route] and "\n" not in str(e.value), (key, route, str(e.value))
+    return None
+
+
 def test_every_kind_has_an_example():
     assert set(EXAMPLES) == {("joint", k) for k in JOINTS} | {("closure", k) for k in CLOSURES}
+    assert set(ROUTES) == set(EXAMPLES) and {route for _, route in REFUSED} <= {"travel", "pilot", "study"}
     for (section, kind), d in EXAMPLES.items():
         m = al.model_from_dict(d)
         used = ({b.joint.type for b in m.bodies.values()} if section == "joint"
@@ -133,9 +172,10 @@ def test_check_counts_the_kind(example):
 
 
 def test_kinematics_closed_form_and_newton_agree(example):
-    _, model = example
+    key, model = example
     t = np.array([0.0, 0.5])
     auto, newton = al.Kinematics(model), al.Kinematics(model, "newton")
+    assert auto.method == ROUTES[key][0], (key, auto.method)
     a, n = auto.simulate(t), newton.simulate(t)
     assert np.max(np.abs(a.X - n.X), initial=0.0) < 1e-9 * model.size()
     assert np.max(a.residual) < 1e-9 * model.size()
@@ -155,7 +195,8 @@ def test_statics_and_inverse_dynamics_agree_at_rest(example):
 
 
 def test_forward_dynamics_routes_agree(example):
-    _, model = example
+    key, model = example
+    assert Dynamics(model).route == ROUTES[key][1], (key, Dynamics(model).route)
     if not model.drivers:
         pytest.skip("nothing moves")
     t = np.linspace(0.0, 0.2, 5)
@@ -164,7 +205,7 @@ def test_forward_dynamics_routes_agree(example):
     e0 = g.kinetic[0] + g.potential[0]
     assert np.max(np.abs(g.kinetic + g.potential - e0)) < 1e-8 * max(1.0, abs(e0), np.max(g.kinetic))
     auto = Dynamics(model)
-    if auto.route == "compiled":
+    if ROUTES[key][1] == "compiled":
         c = auto.run(t, rtol=1e-12)
         assert np.max(np.abs(c.kinematics.X - g.kinematics.X)) < 1e-10 * model.size()
 
@@ -178,3 +219,98 @@ def test_modes_equations_and_report(example):
     assert "Rotation matrices" in text
     html = report_html(model, t_end=0.1, dt=0.05)
     assert f"<td>{(JOINTS if section == 'joint' else CLOSURES)[kind].symbol}</td>" in html
+
+
+def _driver(model):
+    return next(iter(model.drivers), "d0")
+
+
+def test_travel_ends_and_transmission_equal_a_newton_sweep(example):
+    """Each end of the travel solves by Newton from 0; an end at the search range lies at
+    +-90 deg (0.25 model sizes for a length), a dead centre's end lies within one of the
+    travel's steps before where a Newton sweep out to the search range stops; a rod's
+    smallest transmission angle is asin |rod . pin velocity| of the Newton sweep."""
+    key, model = example
+    d = _driver(model)
+    tr = _refused(key, "travel", lambda: travel(model, d if model.drivers else None))
+    if tr is None:
+        return
+    newton = al.Kinematics(model, "newton")
+    reach = SEARCH_ANGLE if model.driver_is_angle(d) else SEARCH_LENGTH * model.size()
+    for side, sign in (("negative", -1.0), ("positive", 1.0)):
+        v, stop = tr.ends[side]["value"], tr.ends[side]["stop"]
+        assert sign * v > 0
+        r = newton.sweep(d, [0.0, v])
+        assert r.residual.max() < 1e-9 * model.size()
+        if stop == "search range":
+            assert v == pytest.approx(sign * reach, rel=1e-12)
+        else:
+            assert stop.startswith("dead centre of "), (key, side, stop)
+            with pytest.raises(SolveError) as e:
+                newton.sweep(d, sign * np.linspace(0.0, reach, SAMPLES))
+            assert 0.0 < sign * (e.value.at - v) <= reach / (SAMPLES - 1) + 1e-9, (key, side, v, e.value.at)
+    values = np.r_[np.linspace(tr.ends["negative"]["value"], 0.0, SAMPLES)[:-1],
+                   np.linspace(0.0, tr.ends["positive"]["value"], SAMPLES)]
+    if key == ("closure", "rod"):          # the pin C2 on the follower, which the rod turns
+        r = newton.sweep(d, values)
+        pin, other = r.point_names.index("C2"), r.point_names.index("C1")
+        rod, v = r.X[:, pin] - r.X[:, other], r.V[:, pin]
+        mu = np.degrees(np.arcsin(np.abs(np.einsum("ni,ni->n", rod, v))
+                                  / (np.linalg.norm(rod, axis=1) * np.linalg.norm(v, axis=1))))
+        assert set(tr.rods) == {"k"}
+        assert abs(tr.rods["k"]["transmission_min"] - mu.min()) < 1e-9
+        assert tr.rods["k"]["transmission_min_at"] == values[np.argmin(mu)]
+    else:
+        assert tr.rods == {}
+
+
+def test_pilot_case_is_the_statics_less_the_grip_forces_virtual_work(example):
+    """The grip force F along the grip's motion, reacted at the driven coordinate: the lock
+    holds the statics' effort (gravity) less F |dp/d(input)|, the input in rad for an angle,
+    dp/d(input) from a Newton sweep."""
+    key, model = example
+    d = _driver(model)
+    grip = "P" if key[0] == "joint" else ("E" if "E" in model.points else "C2")
+    lock = model.drivers[d].coordinate if model.drivers else "b"
+    values, force = np.array([0.0, 5.0]), 10.0
+    pc = _refused(key, "pilot", lambda: pilot_case(model, d, values, grip, force, lock))
+    if pc is None:
+        return
+    r = al.Kinematics(model, "newton").sweep(d, values)
+    per_unit = np.radians(1.0) if model.driver_is_angle(d) else 1.0
+    work = force * np.linalg.norm(r.V[:, r.point_names.index(grip)], axis=1) / per_unit
+    expected = loads(model, d, values).effort[d] - work
+    assert np.max(np.abs(pc.lock - expected)) <= 1e-9 * np.max(np.abs(expected)), (key, pc.lock, expected)
+
+
+def _sprung(key):
+    """The example with a spring from a point S on the driven body to the ground (the study
+    varies S, so that the effort depends on it)."""
+    d = copy.deepcopy(EXAMPLES[key])
+    d["points"] = dict(d["points"] or {}) | {"S": {"body": "b" if key[0] == "joint" else "crank", "at": [30.0, 60.0, 20.0]},
+                                             "anchor": {"body": "ground", "at": [0.0, 120.0, 80.0]}}
+    d["elements"] = {"s": {"type": "spring", "between": ["S", "anchor"], "stiffness": 2.0, "free_length": 50.0}}
+    return d
+
+
+def test_study_effort_equals_loads_of_each_sample(example):
+    """A tiny study (3 samples of the point S, 2 travel steps) of effort:<driver>: each
+    sample's effort equals aerolink.statics.loads of that sample built as a model of its own."""
+    key, _ = example
+    base = _sprung(key)
+    model = al.model_from_dict(copy.deepcopy(base))
+    d = _driver(model)
+    study = StudyFile.model_validate({"samples": 3, "seed": 1, "travel": {"driver": d, "from": 0.0, "to": 5.0, "steps": 2},
+                                      "parameters": {"points.S.at": {"tolerance": 3.0}}, "responses": [f"effort:{d}@5"]})
+    res = _refused(key, "study", lambda: run_study(model, study))
+    if res is None:
+        return
+    t = res.table
+    assert not t["failed"].any()
+    got = t[f"effort:{d}@5"]
+    for i in range(3):
+        sample = copy.deepcopy(base)
+        sample["points"]["S"]["at"] = (np.asarray(base["points"]["S"]["at"]) + [t[f"points.S.at.{a}"][i] for a in "xyz"]).tolist()
+        ref = loads(al.model_from_dict(sample), d, np.array([0.0, 5.0])).effort[d][1]
+        assert abs(got[i] - ref) <= 1e-9 * max(1.0, abs(ref)), (key, i, got[i], ref)
+    assert np.ptp(got) > 0            # the samples differ: S matters
