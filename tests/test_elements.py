@@ -218,6 +218,56 @@ def test_the_table_lists_every_element_kind_of_the_model():
 
 
 @pytest.mark.parametrize("kind", list(elements.KINDS))
+def test_each_kind_carries_its_own_schema(kind):
+    schema = elements.KINDS[kind].schema
+    assert typing.get_args(schema.model_fields["type"].annotation) == (kind,)
+    d = aerolink.load(SEED).to_dict()
+    d["points"] |= {"S1": {"body": "stick", "at": [0, 40, 300]}, "G1": {"body": "wing", "at": [0, 180, 250]}}
+    d["elements"] = {"el": EXAMPLES[kind]}
+    assert type(model_from_dict(d).elements["el"]) is schema
+
+
+CROSS_CHECKS = [   # (element, location, message): what each kind's check refuses
+    ({"type": "spring", "between": ["S1", "nope"], "stiffness": 1}, "elements.el.between", "unknown point 'nope'"),
+    ({"type": "spring", "between": ["S1", "S1"], "stiffness": 1}, "elements.el.between",
+     "the points coincide; give 'free_length'"),
+    ({"type": "torsion_spring", "coordinate": "nope", "stiffness": 1}, "elements.el.coordinate",
+     "unknown coordinate 'nope' (the model has stick, idler, bellcrank_r, aileron_r, bellcrank_l, aileron_l)"),
+    ({"type": "torsion_spring", "coordinate": "stick", "stiffness": 1, "free_play": -1}, "elements.el.free_play",
+     "must be zero or positive"),
+    ({"type": "bushing", "bodies": ["wing", "nope"], "at": [0, 0, 0], "stiffness": [1] * 6}, "elements.el.bodies",
+     "unknown body 'nope'"),
+    ({"type": "coupler_spring", "between": ["stick", "nope"], "ratio": 1, "stiffness": 1}, "elements.el.between",
+     "unknown body 'nope'"),
+    ({"type": "coupler_spring", "between": ["stick", "stick"], "ratio": 1, "stiffness": 1}, "elements.el.between",
+     "couples a body to itself"),
+    ({"type": "coupler_spring", "between": ["stick", "wing"], "ratio": 1, "stiffness": 1}, "elements.el.between",
+     "unknown body 'wing' (the ground has no coordinate)"),
+    ({"type": "cable", "route": ["S1", "nope"], "ea": 1, "pretension": 1}, "elements.el.route.2",
+     "unknown point 'nope'"),
+]
+
+
+@pytest.mark.parametrize("el, location, message", CROSS_CHECKS, ids=[c[0]["type"] for c in CROSS_CHECKS])
+def test_each_kind_checks_what_it_names(el, location, message):
+    d = aerolink.load(SEED).to_dict()
+    d["points"] |= {"S1": {"body": "stick", "at": [0, 40, 300]}, "G1": {"body": "wing", "at": [0, 180, 250]}}
+    d["elements"] = {"el": el}
+    with pytest.raises(ModelError) as exc:
+        model_from_dict(d)
+    assert (exc.value.location, str(exc.value)) == (location, f"{location}: {message}")
+
+
+def test_the_model_runs_the_check_of_each_kind_from_the_table(monkeypatch):
+    def refuse(model, name, el):
+        raise ModelError(f"elements.{name}", "refused by the table's check")
+
+    monkeypatch.setitem(elements.KINDS, "spring", dataclasses.replace(elements.KINDS["spring"], check=refuse))
+    with pytest.raises(ModelError, match=r"^elements\.down_spring: refused by the table's check$"):
+        model_from_dict(seed_with_elements())
+
+
+@pytest.mark.parametrize("kind", list(elements.KINDS))
 def test_every_kind_acts_in_statics_and_inverse_dynamics(kind):
     assert {"statics", "inverse", "general"} <= set(elements.KINDS[kind].routes) <= set(elements.ROUTES)
     d = aerolink.load(SEED).to_dict()

@@ -14,7 +14,7 @@ its kernel.
   -stiffness x - damping dq/dt, with x = q - neutral less half the free play
   each way; potential 1/2 stiffness x^2;
 - bushing between two bodies: force and moment -(K x + C dx/dt) with x the
-  deflection (u, theta) in A's axes (see :class:`aerolink.model.Bushing`);
+  deflection (u, theta) in A's axes (see :class:`Bushing`);
   potential 1/2 x^T K x;
 - cable over pulleys (:mod:`aerolink.cables`): tension-only N = pretension +
   ea (L - L_rig) / L_rig (+ the thermal term) along its route, as -N dL/dx on
@@ -25,9 +25,12 @@ its kernel.
 - gravity at each body's centre of mass (a rod's mass lumped half at each end),
   potential measured from the design position.
 
-`KINDS` is the one table of element kinds, with the routes that take each;
-every analysis calls :func:`check_route`, so a kind a route cannot take is
-refused (one line naming the element and the route), never dropped.
+`KINDS` is the one table of element kinds: each kind's schema (its entry in
+a model file's ``elements:``, from which :mod:`aerolink.model` builds its
+``Element`` union), the cross-check of its references against the model, its
+laws, and the routes that take it; every analysis calls :func:`check_route`,
+so a kind a route cannot take is refused (one line naming the element and the
+route), never dropped.
 
 Units: kernel units (rad, model length) for coordinates, the model's force
 unit for forces, force x model length for moments and energies.  Arrays carry
@@ -36,11 +39,14 @@ a leading batch dimension N.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Annotated, Literal, NamedTuple
 
 import numpy as np
+from pydantic import BeforeValidator, Field, field_validator, model_validator
 
 from . import _layout as layout
+from ._schema import CoordinateName, Name, Num, PosNum, Strict, Vec3, _real, pair as _name_pair
+from .constraints import _Between
 from .errors import ModelError, SolveError
 from .units import FORCE_UNITS, LENGTH_UNITS, MASS_UNITS
 
@@ -119,6 +125,166 @@ def joint(cm, conf: Configuration, j: int, tau) -> list:
         return [Wrench(b, None, z3, w), Wrench(parent, None, z3, -w)]
     f = tau[:, None] * S[:, j, 3:]        # equal and opposite at one place (the global origin)
     return [Wrench(b, z3, f, z3), Wrench(parent, z3, -f, z3)]
+
+
+# ---- the schemas and their cross-checks ----------------------------------------------
+#
+# Each kind's entry of a model file's ``elements:`` and the check of what it names
+# against the rest of the model (``check(model, name, el)``, called by the model's
+# validation once its bodies, points and coordinates are known; a ModelError at
+# ``elements.<name>...``).
+
+class Spring(_Between):
+    """A spring-damper between two points: tension = stiffness (l - free_length)
+    + damping dl/dt + preload (force, force/length, force s/length)."""
+
+    type: Literal["spring"]
+    stiffness: Num
+    damping: Num = 0.0
+    free_length: PosNum | None = None
+    preload: Num = 0.0
+
+
+def _check_spring(model, name, el) -> None:
+    loc = f"elements.{name}.between"
+    for x in el.between:
+        if x not in model.points:
+            raise ModelError(loc, f"unknown point '{x}'")
+    if el.free_length is None and model.design_distance(*el.between) <= 1e-9 * model.size():
+        raise ModelError(loc, "the points coincide; give 'free_length'")
+
+
+class TorsionSpring(Strict):
+    """A torsion spring-damper on a tree-joint coordinate: moment = -stiffness
+    (q - neutral, less half the free_play each way) - damping dq/dt; stiffness
+    per radian (or per length for a prismatic joint); neutral and free_play in
+    the coordinate's model unit."""
+
+    type: Literal["torsion_spring"]
+    coordinate: CoordinateName
+    stiffness: Num
+    damping: Num = 0.0
+    neutral: Num = 0.0
+    free_play: Num = 0.0
+
+
+def _check_torsion(model, name, el) -> None:
+    model.check_coordinate(el.coordinate, f"elements.{name}.coordinate")
+    if el.free_play < 0:
+        raise ModelError(f"elements.{name}.free_play", "must be zero or positive")
+
+
+class CouplerSpring(Strict):
+    """A torsion spring-damper on the twist x = q_b - ratio q_a between two one-coordinate
+    tree joints (``between: [body_a, body_b]``): moment -stiffness x - damping dx/dt on b,
+    and -ratio times it on a; stiffness per radian (per length for a slider) of x, in b's
+    coordinate.  A compliant coupler (a torque tube with its G J / length) is one in the
+    stiffness analysis and in dynamics."""
+
+    type: Literal["coupler_spring"]
+    between: tuple[Name, Name]
+    ratio: Num
+    stiffness: Num
+    damping: Num = 0.0
+
+    @field_validator("between", mode="before")
+    @classmethod
+    def _pair(cls, v):
+        return _name_pair(v, "a pair of body names [body_a, body_b]")
+
+
+def _check_coupler_spring(model, name, el) -> None:
+    model.check_coupled(el.between, f"elements.{name}.between")
+
+
+def _six_by_six(v):
+    """Six numbers (a diagonal) or six rows of six, as a 6x6 tuple of tuples."""
+    if isinstance(v, (list, tuple)) and len(v) == 6:
+        if all(isinstance(r, (list, tuple)) and len(r) == 6 for r in v):
+            return tuple(tuple(_real(x) for x in r) for r in v)
+        if not any(isinstance(r, (list, tuple)) for r in v):
+            d = [_real(x) for x in v]
+            return tuple(tuple(d[i] if i == j else 0.0 for j in range(6)) for i in range(6))
+    raise ValueError("must be 6 numbers (a diagonal) or 6 rows of 6 numbers")
+
+
+Matrix6 = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_six_by_six)]
+
+
+class Bushing(Strict):
+    """A compliant connection (the seed's "compliant joint"): body B on body A
+    (``bodies: [A, B]``, either may be the ground) at ``at`` (global, design
+    position), with deflection x = (u, theta): u the displacement of B's point
+    from A's, theta the rotation vector of B relative to A, both in A's axes
+    (global axes at the design position).  Force and moment -(stiffness x +
+    damping dx/dt); ``stiffness`` and ``damping`` are 6 numbers (diagonal) or
+    6x6, in force per length, moment per rad (and force per rad, moment per
+    length off the diagonal blocks), times s for damping.  The stiffness must
+    be symmetric (elastic); its energy is 1/2 x^T K x.  In place of a loop
+    closure it opens the loop: forward dynamics then takes the freed
+    coordinates as independent ones."""
+
+    type: Literal["bushing"]
+    bodies: tuple[Name, Name]
+    at: Vec3
+    stiffness: Matrix6
+    damping: Matrix6 = tuple(tuple(0.0 for _ in range(6)) for _ in range(6))
+
+    @field_validator("bodies", mode="before")
+    @classmethod
+    def _pair(cls, v):
+        return _name_pair(v, "two bodies [A, B]")
+
+    @model_validator(mode="after")
+    def _symmetric(self):
+        K = np.asarray(self.stiffness)
+        if not np.allclose(K, K.T, rtol=0.0, atol=1e-9 * max(abs(K).max(), 1e-300)):
+            raise ValueError("the stiffness must be symmetric")
+        if self.bodies[0] == self.bodies[1]:
+            raise ValueError("connects a body to itself")
+        return self
+
+
+def _check_bushing(model, name, el) -> None:
+    for x in el.bodies:
+        if x != model.ground and x not in model.bodies:
+            raise ModelError(f"elements.{name}.bodies", f"unknown body '{x}'")
+
+
+class Thermal(Strict):
+    """Thermal expansion of a cable run (per degree) and of the structure that holds its
+    pulleys, the rig ``reference`` temperature, and the ``temperature`` the analyses take
+    (default the reference; ``aerolink loads --temperature`` sets it)."""
+
+    cable: Num
+    structure: Num
+    reference: Num
+    temperature: Num | None = None
+
+
+class Cable(Strict):
+    """A cable run (:mod:`aerolink.cables`): ``route`` [start point, pulley, ..., end point];
+    an end point on the circle of the next pulley and on its body is anchored there (a
+    quadrant, sector or drum end).  ``ea`` is the axial rigidity (force), ``pretension``
+    the rig tension at the design position and reference temperature (force),
+    ``strength`` the breaking strength (force, for the margin), ``senses`` the wrap
+    sense (+1 or -1 about the pulley's axis, running from start to end) of a pulley
+    whose side the route's shape does not tell.  Tension-only: N = pretension + ea (L -
+    L_rig) / L_rig + ea (alpha_s - alpha_c) (theta - theta0), 0 where that is negative."""
+
+    type: Literal["cable"]
+    route: tuple[Name, ...] = Field(min_length=2)
+    ea: PosNum
+    pretension: float = Field(ge=0.0)
+    thermal: Thermal | None = None
+    strength: PosNum | None = None
+    senses: dict[Name, Literal[1, -1]] = Field(default_factory=dict)
+
+
+def _check_cable(model, name, el) -> None:
+    """Nothing here: :func:`aerolink.cables.check_cables` checks a cable's route (its
+    points and the model's pulleys) and places it, once the other references are known."""
+
 
 
 # ---- the kinds ------------------------------------------------------------------------
@@ -284,13 +450,17 @@ def _cable_energy(model, cm, name, el, conf):
 
 @dataclass(frozen=True)
 class Kind:
-    """One kind of force element: its wrenches and dissipated power
-    ``wrenches(model, cm, name, el, conf) -> (list of Wrench, (N,))``, its potential
-    ``energy(model, cm, name, el, conf) -> (N,)``, its parameters for the compiled
-    reduced equations ``kernel(model, cm, el) -> (integer section, its row, float
-    section, its row)`` (the sections of :mod:`aerolink._layout`, whose laws
+    """One kind of force element: its ``schema`` (the pydantic class of its
+    ``elements:`` entry), the ``check(model, name, el)`` of its references against
+    the model (ModelError at ``elements.<name>...``), its wrenches and dissipated
+    power ``wrenches(model, cm, name, el, conf) -> (list of Wrench, (N,))``, its
+    potential ``energy(model, cm, name, el, conf) -> (N,)``, its parameters for the
+    compiled reduced equations ``kernel(model, cm, el) -> (integer section, its row,
+    float section, its row)`` (the sections of :mod:`aerolink._layout`, whose laws
     :func:`aerolink._kernels.equations` evaluates), and the routes that take it."""
 
+    schema: type
+    check: object
     wrenches: object
     energy: object
     kernel: object
@@ -298,13 +468,20 @@ class Kind:
 
 
 KINDS = {
-    "spring": Kind(_spring, _spring_energy, _spring_kernel),
-    "torsion_spring": Kind(_torsion, _torsion_energy, _torsion_kernel),
-    "bushing": Kind(_bushing, _bushing_energy, _bushing_kernel),
-    "cable": Kind(_cable, _cable_energy, None, frozenset({"statics", "inverse", "general"})),
-    "coupler_spring": Kind(_coupler_spring, _coupler_spring_energy, None, frozenset({"statics", "inverse", "general"})),
+    "spring": Kind(Spring, _check_spring, _spring, _spring_energy, _spring_kernel),
+    "torsion_spring": Kind(TorsionSpring, _check_torsion, _torsion, _torsion_energy, _torsion_kernel),
+    "bushing": Kind(Bushing, _check_bushing, _bushing, _bushing_energy, _bushing_kernel),
+    "cable": Kind(Cable, _check_cable, _cable, _cable_energy, None, frozenset({"statics", "inverse", "general"})),
+    "coupler_spring": Kind(CouplerSpring, _check_coupler_spring, _coupler_spring, _coupler_spring_energy, None,
+                           frozenset({"statics", "inverse", "general"})),
 }
 """The element kinds (``type`` of an ``elements:`` entry): the only list of them."""
+
+
+def check_elements(model) -> None:
+    """Each element's cross-check, in file order (the model's validation calls it)."""
+    for name, el in model.elements.items():
+        KINDS[el.type].check(model, name, el)
 
 
 def check_route(model, route: str) -> None:

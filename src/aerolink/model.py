@@ -35,10 +35,14 @@ import math
 from typing import Annotated, Any, Literal, Union
 
 import numpy as np
-from pydantic import BeforeValidator, Field, PrivateAttr, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
-from ._schema import Axis, CoordinateName, FrozenDict, Name, Num, PosNum, Strict, Vec3, _real, check_table, pair, show
-from .constraints import KINDS as CONSTRAINT_KINDS, Constraint, Rod, _Between
+from ._schema import Axis, CoordinateName, FrozenDict, Name, Num, PosNum, Strict, Vec3, check_table, show
+from .constraints import KINDS as CONSTRAINT_KINDS, Constraint, Rod
+from .elements import KINDS as ELEMENT_KINDS, check_elements
+# the element kinds' schemas, where they were defined before aerolink.elements held them
+from .elements import (Bushing as Bushing, Cable as Cable, CouplerSpring as CouplerSpring, Matrix6 as Matrix6,
+                       Spring as Spring, Thermal as Thermal, TorsionSpring as TorsionSpring)
 from .errors import ModelError
 from .joints import KINDS as JOINT_KINDS, Joint
 from .motion import Motion
@@ -138,98 +142,6 @@ class HingeMoment(Strict):
         return self
 
 
-class Spring(_Between):
-    """A spring-damper between two points: tension = stiffness (l - free_length)
-    + damping dl/dt + preload (force, force/length, force s/length)."""
-
-    type: Literal["spring"]
-    stiffness: Num
-    damping: Num = 0.0
-    free_length: PosNum | None = None
-    preload: Num = 0.0
-
-
-class TorsionSpring(Strict):
-    """A torsion spring-damper on a tree-joint coordinate: moment = -stiffness
-    (q - neutral, less half the free_play each way) - damping dq/dt; stiffness
-    per radian (or per length for a prismatic joint); neutral and free_play in
-    the coordinate's model unit."""
-
-    type: Literal["torsion_spring"]
-    coordinate: CoordinateName
-    stiffness: Num
-    damping: Num = 0.0
-    neutral: Num = 0.0
-    free_play: Num = 0.0
-
-
-class CouplerSpring(Strict):
-    """A torsion spring-damper on the twist x = q_b - ratio q_a between two one-coordinate
-    tree joints (``between: [body_a, body_b]``): moment -stiffness x - damping dx/dt on b,
-    and -ratio times it on a; stiffness per radian (per length for a slider) of x, in b's
-    coordinate.  A compliant coupler (a torque tube with its G J / length) is one in the
-    stiffness analysis and in dynamics."""
-
-    type: Literal["coupler_spring"]
-    between: tuple[Name, Name]
-    ratio: Num
-    stiffness: Num
-    damping: Num = 0.0
-
-    @field_validator("between", mode="before")
-    @classmethod
-    def _pair(cls, v):
-        return pair(v, "a pair of body names [body_a, body_b]")
-
-
-def _six_by_six(v):
-    """Six numbers (a diagonal) or six rows of six, as a 6x6 tuple of tuples."""
-    if isinstance(v, (list, tuple)) and len(v) == 6:
-        if all(isinstance(r, (list, tuple)) and len(r) == 6 for r in v):
-            return tuple(tuple(_real(x) for x in r) for r in v)
-        if not any(isinstance(r, (list, tuple)) for r in v):
-            d = [_real(x) for x in v]
-            return tuple(tuple(d[i] if i == j else 0.0 for j in range(6)) for i in range(6))
-    raise ValueError("must be 6 numbers (a diagonal) or 6 rows of 6 numbers")
-
-
-Matrix6 = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_six_by_six)]
-
-
-class Bushing(Strict):
-    """A compliant connection (the seed's "compliant joint"): body B on body A
-    (``bodies: [A, B]``, either may be the ground) at ``at`` (global, design
-    position), with deflection x = (u, theta): u the displacement of B's point
-    from A's, theta the rotation vector of B relative to A, both in A's axes
-    (global axes at the design position).  Force and moment -(stiffness x +
-    damping dx/dt); ``stiffness`` and ``damping`` are 6 numbers (diagonal) or
-    6x6, in force per length, moment per rad (and force per rad, moment per
-    length off the diagonal blocks), times s for damping.  The stiffness must
-    be symmetric (elastic); its energy is 1/2 x^T K x.  In place of a loop
-    closure it opens the loop: forward dynamics then takes the freed
-    coordinates as independent ones."""
-
-    type: Literal["bushing"]
-    bodies: tuple[Name, Name]
-    at: Vec3
-    stiffness: Matrix6
-    damping: Matrix6 = tuple(tuple(0.0 for _ in range(6)) for _ in range(6))
-
-    @field_validator("bodies", mode="before")
-    @classmethod
-    def _pair(cls, v):
-        return pair(v, "two bodies [A, B]")
-
-    @model_validator(mode="after")
-    def _symmetric(self):
-        K = np.asarray(self.stiffness)
-        if not np.allclose(K, K.T, rtol=0.0, atol=1e-9 * max(abs(K).max(), 1e-300)):
-            raise ValueError("the stiffness must be symmetric")
-        if self.bodies[0] == self.bodies[1]:
-            raise ValueError("connects a body to itself")
-        return self
-
-
 class Pulley(Strict):
     """A pulley, quadrant, sector or drum that cables wrap: a circle of ``radius`` about
     ``axis`` through ``center`` (global, design position), fixed to ``body`` (the ground
@@ -243,37 +155,8 @@ class Pulley(Strict):
     friction: float = Field(0.0, ge=0.0)
 
 
-class Thermal(Strict):
-    """Thermal expansion of a cable run (per degree) and of the structure that holds its
-    pulleys, the rig ``reference`` temperature, and the ``temperature`` the analyses take
-    (default the reference; ``aerolink loads --temperature`` sets it)."""
-
-    cable: Num
-    structure: Num
-    reference: Num
-    temperature: Num | None = None
-
-
-class Cable(Strict):
-    """A cable run (:mod:`aerolink.cables`): ``route`` [start point, pulley, ..., end point];
-    an end point on the circle of the next pulley and on its body is anchored there (a
-    quadrant, sector or drum end).  ``ea`` is the axial rigidity (force), ``pretension``
-    the rig tension at the design position and reference temperature (force),
-    ``strength`` the breaking strength (force, for the margin), ``senses`` the wrap
-    sense (+1 or -1 about the pulley's axis, running from start to end) of a pulley
-    whose side the route's shape does not tell.  Tension-only: N = pretension + ea (L -
-    L_rig) / L_rig + ea (alpha_s - alpha_c) (theta - theta0), 0 where that is negative."""
-
-    type: Literal["cable"]
-    route: tuple[Name, ...] = Field(min_length=2)
-    ea: PosNum
-    pretension: float = Field(ge=0.0)
-    thermal: Thermal | None = None
-    strength: PosNum | None = None
-    senses: dict[Name, Literal[1, -1]] = Field(default_factory=dict)
-
-
-Element = Annotated[Union[Spring, TorsionSpring, Bushing, Cable, CouplerSpring], Field(discriminator="type")]
+Element = Annotated[Union[tuple(k.schema for k in ELEMENT_KINDS.values())], Field(discriminator="type")]
+"""An ``elements:`` entry: one of the kinds of :data:`aerolink.elements.KINDS`, by its ``type``."""
 
 
 class Initial(Strict):
@@ -421,6 +304,20 @@ class Model(Strict):
             raise ModelError(location, f"unknown coordinate '{name}' (the model has {', '.join(table) or 'none'})")
         return name
 
+    def check_coupled(self, bodies, location: str) -> None:
+        """The bodies of a coupler (a closure or a coupler spring): each on a joint of one
+        coordinate, two different ones; otherwise ModelError at `location`."""
+        for b in bodies:
+            if b not in self.bodies:
+                raise ModelError(location, f"unknown body '{b}'" +
+                                 (" (the ground has no coordinate)" if b == self.ground else ""))
+            k = JOINT_KINDS[self.bodies[b].joint.type]
+            if len(k.names) != 1:
+                raise ModelError(location, f"'{b}' is on a {k.type} joint; a coupler joins two joints of one "
+                                 "coordinate each")
+        if len(bodies) == 2 and bodies[0] == bodies[1]:
+            raise ModelError(location, "couples a body to itself")
+
     def rod_length(self, name: str) -> float:
         """Nominal length of a rod: its ``length`` or the design distance."""
         rod = self.constraints[name]
@@ -560,26 +457,7 @@ def _check_references(m: Model) -> None:
         if abs(lever @ up) < 1e-6 * np.linalg.norm(lever):
             raise ModelError(f"{loc}.trailing_edge", "moves horizontally (normal to 'up') as the surface turns, "
                              "so up and down cannot be told apart; check 'up' and the hinge axis")
-    for name, el in m.elements.items():
-        loc = f"elements.{name}"
-        if el.type == "spring":
-            for x in el.between:
-                if x not in m.points:
-                    raise ModelError(f"{loc}.between", f"unknown point '{x}'")
-            if el.free_length is None and m.design_distance(*el.between) <= 1e-9 * size:
-                raise ModelError(f"{loc}.between", "the points coincide; give 'free_length'")
-        elif el.type == "bushing":
-            for x in el.bodies:
-                if x != m.ground and x not in m.bodies:
-                    raise ModelError(f"{loc}.bodies", f"unknown body '{x}'")
-        elif el.type == "cable":
-            pass                     # aerolink.cables.check_cables, once the references are known
-        elif el.type == "coupler_spring":
-            _check_coupled(m, el.between, f"{loc}.between")
-        else:
-            m.check_coordinate(el.coordinate, f"{loc}.coordinate")
-            if el.free_play < 0:
-                raise ModelError(f"{loc}.free_play", "must be zero or positive")
+    check_elements(m)
     for name in m.initial:
         rod_driver = name in m.drivers and m.drivers[name].constraint is not None
         if not rod_driver:
@@ -597,22 +475,10 @@ def _check_references(m: Model) -> None:
             m.check_driver(ld.per_input.driver, f"{loc}.per_input.driver")
 
 
-def _check_coupled(m: Model, bodies, loc: str) -> None:
-    """The bodies of a coupler: each on a joint of one coordinate."""
-    for b in bodies:
-        if b not in m.bodies:
-            raise ModelError(loc, f"unknown body '{b}'" + (" (the ground has no coordinate)" if b == m.ground else ""))
-        k = JOINT_KINDS[m.bodies[b].joint.type]
-        if len(k.names) != 1:
-            raise ModelError(loc, f"'{b}' is on a {k.type} joint; a coupler joins two joints of one coordinate each")
-    if len(bodies) == 2 and bodies[0] == bodies[1]:
-        raise ModelError(loc, "couples a body to itself")
-
-
 def _check_constraint(m: Model, name: str, c, size: float) -> None:
     loc = f"constraints.{name}.between"
     if c.type == "coupler":
-        _check_coupled(m, c.between or (), loc)   # a circuit's bodies are checked with its cables (aerolink.cables)
+        m.check_coupled(c.between or (), loc)   # a circuit's bodies are checked with its cables (aerolink.cables)
         return
     p, q = c.between
     for x in (p, q):
@@ -638,9 +504,8 @@ def _check_constraint(m: Model, name: str, c, size: float) -> None:
 
 
 # ---- building models ---------------------------------------------------------------
-_TAGS = set(JOINT_KINDS) | set(CONSTRAINT_KINDS) | set(SHAPE_KINDS) | {
-    "sine", "smooth_ramp", "table", "constant", "expression", "spring", "torsion_spring", "bushing", "cable",
-    "coupler_spring"}
+_TAGS = set(JOINT_KINDS) | set(CONSTRAINT_KINDS) | set(SHAPE_KINDS) | set(ELEMENT_KINDS) | {
+    "sine", "smooth_ramp", "table", "constant", "expression"}
 
 
 def _location(loc: tuple) -> str:
