@@ -77,10 +77,10 @@ def test_the_optimisation_example_reaches_the_cessna_travel(workdir):
 
 
 def _schemas() -> list[type[BaseModel]]:
-    from aerolink import model, motion, optimize, study
+    from aerolink import elements, model, motion, optimize, study
 
     out = []
-    for mod in (model, motion, study, optimize):
+    for mod in (model, elements, motion, study, optimize):
         for obj in vars(mod).values():
             if isinstance(obj, type) and issubclass(obj, BaseModel) and obj.__module__ == mod.__name__:
                 out.append(obj)

@@ -542,3 +542,14 @@ def test_a_huge_value_is_quoted_short(seed_data, path, value, fragment):
         model_from_dict(d)
     assert fragment in e.value.message
     assert len(e.value.message) < 300, e.value.message
+
+
+@pytest.mark.parametrize("kind", ["prismatic", "cylindrical"])
+def test_a_surface_must_turn_on_a_hinge(seed_data, kind):
+    # a control surface's hinge moment acts about one fixed axis: a revolute joint only
+    d = copy.deepcopy(seed_data)
+    joint = d["bodies"]["aileron_r"]["joint"]
+    d["bodies"]["aileron_r"]["joint"] = {"type": kind, "parent": joint.get("parent", "ground"), "axis": joint["axis"],
+                                         "origin": joint["origin"]}
+    with pytest.raises(ModelError, match="surfaces.right.body.*must turn on a revolute tree joint"):
+        model_from_dict(d)

@@ -441,7 +441,7 @@ def _check_references(m: Model) -> None:
         loc = f"surfaces.{name}"
         if s.body not in m.bodies:
             raise ModelError(f"{loc}.body", f"unknown body '{s.body}'")
-        if m.bodies[s.body].joint.type != "revolute":
+        if not JOINT_KINDS[m.bodies[s.body].joint.type].hinge:
             raise ModelError(f"{loc}.body", f"'{s.body}' must turn on a revolute tree joint (its hinge)")
         if s.trailing_edge not in m.points:
             raise ModelError(f"{loc}.trailing_edge", f"unknown point '{s.trailing_edge}'")
