@@ -8,10 +8,13 @@ centring torsion spring on the stick (2e5 N mm/rad, 50 N mm s/rad), released at
 rest from 5 deg of stick and integrated for --t-end seconds.  The stick angle is
 sampled every 0.01 s.  In one run this measures:
 
-1. aerolink ``Dynamics(model).run(times, rtol)`` (DOP853 on the reduced
-   equations) for each --rtol: best of --repeats wall times after a warm-up run,
-   real-time factor (simulated / wall time) and the max abs stick error against
-   an aerolink reference run at rtol 1e-12;
+1. aerolink ``Dynamics(model).run(times, rtol)`` for each --rtol, on two routes:
+   the default, the compiled DOP853 of aerolink.dop853 (the step loop in numba
+   around the compiled reduced equations), and ``method="DOP853"``, scipy's
+   DOP853 (solve_ivp) on the same right-hand side; best of --repeats wall
+   times after a warm-up run, real-time factor (simulated / wall time), the max
+   abs stick error against an aerolink reference run (scipy's DOP853 at rtol
+   1e-12) and the kernel evaluations of one run;
 2. Exudyn ``SolveDynamic`` (generalized-alpha, spectral radius 0.9, Exudyn's
    defaults) at each fixed step --h, on two Exudyn models of the same linkage,
    both built here from the model's numbers in SI units:
@@ -83,19 +86,60 @@ def model():
 # ---- aerolink ------------------------------------------------------------------------------------------
 
 def bench_aerolink(dyn: Dynamics, times, rtols, repeats):
-    """The reference run (rtol 1e-12) and, per rtol, (rtol, best and first wall time, max |stick error| deg)."""
+    """The reference run (scipy's DOP853, rtol 1e-12) and, per rtol and route (compiled DOP853
+    "aerolink.dop853", scipy "DOP853"): (rtol, route, best and first wall time, max |stick error|
+    deg, kernel evaluations of one run)."""
     dyn.run(times[:3], REF_RTOL)                         # warm-up (numba kernel load)
-    t_ref, ref = bench_kin.timed(lambda: dyn.run(times, REF_RTOL))
+    dyn.run(times[:3], REF_RTOL, "DOP853")
+    t_ref, ref = bench_kin.timed(lambda: dyn.run(times, REF_RTOL, "DOP853"))
     stick_ref = ref.kinematics.coordinate("stick")
     rows = []
     for rtol in rtols:
-        r = dyn.run(times, rtol)                         # warm-up at this tolerance
-        runs = []
-        for _ in range(repeats):
-            dt, r = bench_kin.timed(lambda rtol=rtol: dyn.run(times, rtol))
-            runs.append(dt)
-        rows.append((rtol, min(runs), runs[0], float(np.abs(r.kinematics.coordinate("stick") - stick_ref).max())))
+        for route, method in (("aerolink.dop853", None), ("scipy DOP853", "DOP853")):
+            r = dyn.run(times, rtol, method)             # warm-up at this tolerance
+            runs = []
+            for _ in range(repeats):
+                dt, r = bench_kin.timed(lambda rtol=rtol, method=method: dyn.run(times, rtol, method))
+                runs.append(dt)
+            rows.append((rtol, route, min(runs), runs[0],
+                         float(np.abs(r.kinematics.coordinate("stick") - stick_ref).max()),
+                         evaluations(dyn, times, rtol, method)))
     return ref, t_ref, rows
+
+
+def evaluations(dyn: Dynamics, times, rtol, method) -> int:
+    """Kernel evaluations (right-hand sides, dense-output stages, event evaluations) of one run."""
+    import aerolink.dop853 as dop853
+
+    c, count = dyn.compiled, [0]
+    if c is None:
+        return -1
+    if method is None:
+        solve = dop853.solve
+
+        def counted(*a, **kw):
+            s = solve(*a, **kw)
+            count[0] += s.nfev
+            return s
+
+        dop853.solve = counted
+        try:
+            dyn.run(times, rtol)
+        finally:
+            dop853.solve = solve
+        return count[0]
+    derivative = c.derivative
+
+    def counted(*a, **kw):
+        count[0] += 1
+        return derivative(*a, **kw)
+
+    c.derivative = counted
+    try:
+        dyn.run(times, rtol, method)
+    finally:
+        del c.derivative
+    return count[0] - len(times)                        # (less the outputs' evaluations in _result)
 
 
 # ---- the linkage in SI numbers, for Exudyn --------------------------------------------------------------
@@ -293,7 +337,7 @@ def stick_error(t_ex, stick_ex, times, stick_ref, dyn: Dynamics):
     if on_grid.all():
         ref = stick_ref[k]
     else:
-        ref = dyn.run(t_ex, REF_RTOL).kinematics.coordinate("stick")
+        ref = dyn.run(t_ex, REF_RTOL, "DOP853").kinematics.coordinate("stick")
     return float(np.abs(stick_ex - ref).max())
 
 
@@ -385,14 +429,18 @@ def main(argv=None) -> int:
         f"{', '.join(f'{r:g}' for r in args.rtol)} x {args.repeats}")
     ref, t_ref, al_rows = bench_aerolink(dyn, times, args.rtol, args.repeats)
     stick_ref = ref.kinematics.coordinate("stick")
-    for rtol, best, first, err in al_rows:
-        rows.append((f"aerolink rtol {rtol:g}", f"{best:.3f}", f"{T / best:.2f}x", f"{err:.1e}",
-                     f"best of {args.repeats} after a warm-up; first {first:.3f} s"))
-    rows.append((f"aerolink rtol {REF_RTOL:g} (reference)", f"{t_ref:.3f}", f"{T / t_ref:.2f}x", "0 (ref.)",
-                 "1 run"))
-    r10 = dyn.run(times, 1e-10)
+    for rtol, route, best, first, err, nfev in al_rows:
+        rows.append((f"aerolink rtol {rtol:g}, {route}", f"{best:.3f}", f"{T / best:.2f}x", f"{err:.1e}",
+                     f"best of {args.repeats} after a warm-up; first {first:.3f} s; {nfev} kernel evaluations"))
+    rows.append((f"aerolink rtol {REF_RTOL:g}, scipy DOP853 (reference)", f"{t_ref:.3f}", f"{T / t_ref:.2f}x",
+                 "0 (ref.)", "1 run"))
+    r10 = dyn.run(times, 1e-10, "DOP853")
+    n10 = dyn.run(times, 1e-10)
     checks.append(f"aerolink reference: rtol 1e-10 vs {REF_RTOL:g}, max |stick diff| "
-                  f"{np.abs(r10.kinematics.coordinate('stick') - stick_ref).max():.1e} deg")
+                  f"{np.abs(r10.kinematics.coordinate('stick') - stick_ref).max():.1e} deg (scipy DOP853), "
+                  f"{np.abs(n10.kinematics.coordinate('stick') - stick_ref).max():.1e} deg (aerolink.dop853); "
+                  f"the two routes at rtol 1e-10: "
+                  f"{np.abs(n10.kinematics.coordinate('stick') - r10.kinematics.coordinate('stick')).max():.1e} deg")
     E = ref.kinetic + ref.potential + ref.dissipated - ref.applied
     checks.append(f"aerolink reference energy balance (kinetic + potential + dissipated - applied): drift "
                   f"{np.abs(E - E[0]).max():.2g} N mm over the run (kinetic energy peaks at {ref.kinetic.max():.3g} N mm)")

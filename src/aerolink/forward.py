@@ -3,9 +3,17 @@ integrated in time from the model's initial state.
 
 - The drivers are released (a driver with a ``force`` law applies it) and the
   ODE ``(B^T M B) zdd = B^T (Q - h - M b)`` in the independent coordinates z is
-  integrated with scipy's solve_ivp.  Coordinate partitioning: only z and zd
-  are integrated, and every other coordinate is solved from z by the
-  kinematics, so there is no drift off the constraints.
+  integrated by DOP853.  Coordinate partitioning: only z and zd are integrated,
+  and every other coordinate is solved from z by the kinematics, so there is no
+  drift off the constraints.
+- Integrators: by default, on the compiled route (:mod:`aerolink.reduced`) for a
+  model without driver force laws, spherical or free joints that change chart and
+  coordinates picked again, the compiled DOP853 of :mod:`aerolink.dop853` (scipy's
+  algorithm, its step loop, dense output and event location in numba: the same
+  steps as scipy's to rounding); otherwise scipy's solve_ivp, DOP853 (LSODA with
+  joint friction).  A ``method`` given by name (or an OdeSolver class) is always
+  scipy's.  The events and what follows them (impulses, rest, release, chart and
+  partition changes) are the same Python code on both.
 - Joint stops are events: impact with the stop's restitution (an impulse
   through the reduced mass), rest on the stop (a Lagrange multiplier) once
   the rebound is negligible, release when the multiplier would pull.  A
@@ -136,8 +144,11 @@ def forward(dyn: Dynamics, times, rtol: float = RTOL, method: str | None = None)
     dyn : the model compiled for dynamics, :class:`aerolink.dynamics.Dynamics`.
     times : (N,) s, finite and strictly increasing; one time gives the initial state.
     rtol : relative tolerance, RTOL_MIN (2.2e-14) <= rtol < 1.
-    method : one of METHODS, or a scipy OdeSolver subclass; default DOP853, or LSODA for a
-        model with joint friction (which refuses the EXPLICIT methods).
+    method : one of METHODS (scipy.integrate.solve_ivp's), or a scipy OdeSolver subclass;
+        default None: the compiled DOP853 of :mod:`aerolink.dop853` where the route allows
+        (the compiled route, no driver force laws, no chart to change, no coordinates to
+        pick again), else scipy's DOP853, or LSODA for a model with joint friction (which
+        refuses the EXPLICIT methods).
 
     Raises ModelError for bad arguments and for independent coordinates that move
     no mass (see :meth:`aerolink.dynamics.Dynamics.check_mass`), SolveError where
@@ -157,6 +168,8 @@ def forward(dyn: Dynamics, times, rtol: float = RTOL, method: str | None = None)
                          f"got {float(rtol):.3g}")
     rtol = float(rtol)
     friction = dyn.friction
+    native = (method is None and not friction and dyn.compiled is not None
+              and not any(f is not None for f in dyn.forces))
     if method is None:
         method = "LSODA" if friction else "DOP853"
     if friction and isinstance(method, str) and method in EXPLICIT:
@@ -186,7 +199,7 @@ def forward(dyn: Dynamics, times, rtol: float = RTOL, method: str | None = None)
             qd = dyn.equations(t, y[:k], y[k:2 * k], guess).B @ y[k:2 * k]
             dyn, y, guess = _rechart(dyn, near[0], y, guess, qd)
             continue
-        segments, seen, switch = _integrate(dyn, times, t, y, first, rtol, method, stops, guess)
+        segments, seen, switch = _integrate(dyn, times, t, y, first, rtol, method, stops, guess, native)
         if sum(len(s[0]) for s in segments):    # (two changes between output samples leave a piece empty)
             pieces.append(_result(dyn, segments, stops, seen, original))
         if switch is None:
@@ -197,11 +210,12 @@ def forward(dyn: Dynamics, times, rtol: float = RTOL, method: str | None = None)
     return pieces[0] if len(pieces) == 1 else _concat(pieces)
 
 
-def _integrate(dyn: Dynamics, times, t, y, first: bool, rtol: float, method, stops, q_guess):
+def _integrate(dyn: Dynamics, times, t, y, first: bool, rtol: float, method, stops, q_guess, native=False):
     """Integrate from (t, y) to times[-1] in one chart: the output samples of times after
     t (and t itself when `first`), as segments between the stops' events; also the
     configurations solved (see _result) and, where a chart nears its singularity,
-    switch = (t, y, q, qd, chart) there (else None)."""
+    switch = (t, y, q, qd, chart) there (else None).  native: by aerolink.dop853 where the
+    chart has no switch and no coordinates to pick again (else by solve_ivp's `method`)."""
     from scipy.integrate import solve_ivp
 
     k, cm = dyn.k, dyn.cm
@@ -222,6 +236,7 @@ def _integrate(dyn: Dynamics, times, t, y, first: bool, rtol: float, method, sto
 
     charts = [c for c in _charts(dyn) if _switchable(dyn, c)]
     repick = bool(dyn.free)
+    native = native and not charts and not repick
     stick = STICK * np.where(cm.is_angle, 1.0, dyn.model.size())
     stuck, segments, impacts = None, [], 0
     trace = [None, None]                        # the last state the segment's integrand evaluated
@@ -249,18 +264,40 @@ def _integrate(dyn: Dynamics, times, t, y, first: bool, rtol: float, method, sto
             ev.terminal, ev.direction = True, -1.0
             events.append(("partition", ev))
 
-        try:
-            sol = solve_ivp(rhs, (t, times[-1]), y, t_eval=todo, method=method, rtol=rtol,
-                            atol=rtol * ATOL, events=[e for _, e in events] or None)
-        except SolveError as e:
-            raise SolveError(f"forward dynamics stopped: {e}", e.constraint, e.at) from None
-        if sol.status < 0:
-            raise _stalled(dyn, sol.message, trace, guess[0])
-        segments.append((sol.t, np.reshape(sol.y, (len(y), -1)), stuck))
-        if sol.status == 0:
-            return segments, seen, None
-        hit = next(i for i, te in enumerate(sol.t_events) if len(te))
-        which, t, y = events[hit][0], sol.t_events[hit][0], sol.y_events[hit][0].copy()
+        if native:                              # the compiled DOP853 (aerolink.dop853), same events
+            from . import dop853
+
+            table = [(stops[i][0], stops[i][1], stops[i][2]) if isinstance(i, int) and i >= 0
+                     else (-1, 0.0, stops[stuck][2]) for i, _ in events]
+            try:
+                sol = dop853.solve(dyn.compiled, y, t, times[-1], todo, rtol, rtol * ATOL,
+                                   -1 if stuck is None else stops[stuck][0], np.zeros(k), table)
+                if sol.status == dop853.SINGULAR_MASS:
+                    raise SolveError("the reduced mass matrix is singular: a released coordinate moves no mass")
+                if sol.status == dop853.DEAD:
+                    raise _dead_centre(dyn, dyn._dead_centre(sol.which, sol.y_fail[:k]), sol.t_event, sol.y_event)
+            except SolveError as e:
+                raise SolveError(f"forward dynamics stopped: {e}", e.constraint, e.at) from None
+            if sol.status == dop853.STALLED:
+                raise _stalled(dyn, "Required step size is less than spacing between numbers.",
+                               (sol.t_event, sol.y_event), guess[0])
+            segments.append((sol.t, sol.y, stuck))
+            if sol.status == dop853.DONE:
+                return segments, seen, None
+            which, t, y = events[sol.which][0], sol.t_event, sol.y_event.copy()
+        else:
+            try:
+                sol = solve_ivp(rhs, (t, times[-1]), y, t_eval=todo, method=method, rtol=rtol,
+                                atol=rtol * ATOL, events=[e for _, e in events] or None)
+            except SolveError as e:
+                raise SolveError(f"forward dynamics stopped: {e}", e.constraint, e.at) from None
+            if sol.status < 0:
+                raise _stalled(dyn, sol.message, trace, guess[0])
+            segments.append((sol.t, np.reshape(sol.y, (len(y), -1)), stuck))
+            if sol.status == 0:
+                return segments, seen, None
+            hit = next(i for i, te in enumerate(sol.t_events) if len(te))
+            which, t, y = events[hit][0], sol.t_events[hit][0], sol.y_events[hit][0].copy()
         if isinstance(which, (tuple, str)):     # another chart or partition: the caller goes on in it
             eq = eq_at(t, y)
             return segments, seen, (t, y, eq.q, eq.B @ y[k:2 * k], which)
@@ -455,11 +492,16 @@ def _beyond(dyn: Dynamics, e: SolveError, t: float, failure: list) -> np.ndarray
     if len(failure) > 1:
         t_ok, y_ok = failure[1]
         if abs(t - t_ok) < 1e-9:
-            at = ", ".join(f"{d} = {v:.6g}" for d, v in zip(dyn.cm.driver_names, y_ok[:dyn.k] / dyn.cm.driver_scale))
-            what = f"rod {e.constraint}" if e.constraint in dyn.cm.rod_names else e.constraint
-            raise type(e)(f"the linkage reaches a dead centre or singular position of {what} at "
-                          f"t = {t_ok:.9g} s ({at})", e.constraint, float(t_ok))
+            raise _dead_centre(dyn, e, t_ok, y_ok)
     return np.full(2 * dyn.k + 2, np.nan)
+
+
+def _dead_centre(dyn: Dynamics, e: SolveError, t_ok: float, y_ok) -> SolveError:
+    """The dead centre e (of a failing trial state) reached at the last good state (t_ok, y_ok)."""
+    at = ", ".join(f"{d} = {v:.6g}" for d, v in zip(dyn.cm.driver_names, y_ok[:dyn.k] / dyn.cm.driver_scale))
+    what = f"rod {e.constraint}" if e.constraint in dyn.cm.rod_names else e.constraint
+    return type(e)(f"the linkage reaches a dead centre or singular position of {what} at "
+                   f"t = {t_ok:.9g} s ({at})", e.constraint, float(t_ok))
 
 
 def _accelerations(eq: ReducedEquations, held: int | None):
