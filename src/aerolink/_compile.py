@@ -23,6 +23,7 @@ FAMILIES = {
     ("aerolink._kernels", "derivative"): ("the reduced equations of motion", 25),
     ("aerolink._kernels", "rotvec_jinv"): ("the reduced equations of motion", 25),
     ("aerolink.realtime", "_advance"): ("the fixed-step simulator", 6),
+    ("aerolink.dop853", "integrate"): ("the adaptive integrator", 45),
 }
 """(module, kernel) -> (what it belongs to, its first-use compile time in s, measured
 on two cores of a shared machine; a family's kernels that compile together count once)."""

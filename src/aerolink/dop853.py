@@ -289,7 +289,7 @@ def integrate(ka, DI, IO, DF, FO, y0, t0, t_end, tout, rtol, atol, held, fext,
                 g_new[e] = ev_side[e] * out[last - 1]
             dense = dense or (g[e] <= 0.0 and g_new[e] >= 0.0)
         if dense:
-            st = _extra_stages(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO,
+            st = _extra_stages(ka, DI, IO,
                                DF, FO, K, F, y_old, y, t_old, h, fext, held, out, work, flags, ys, counts)
             if st != -1:
                 for i in range(m):
@@ -299,7 +299,7 @@ def integrate(ka, DI, IO, DF, FO, y0, t0, t_end, tout, rtol, atol, held, fext,
         for e in range(ne):
             if not (g[e] <= 0.0 and g_new[e] >= 0.0):
                 continue
-            root, st = _brent(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF,
+            root, st = _brent(ka, DI, IO, DF,
                               FO, F, y_old, t_old, h, t, ev_j[e], ev_bound[e], ev_side[e], fext, held, out, work,
                               flags, ys, qo, counts)
             if st != -1:
@@ -328,11 +328,12 @@ def integrate(ka, DI, IO, DF, FO, y0, t0, t_end, tout, rtol, atol, held, fext,
             return DONE, -1, t
 
 
-@numba.njit(cache=True)
-def _extra_stages(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
+@numba.njit(inline="always")       # (inlined: only integrate links the kernel, compiled once)
+def _extra_stages(ka, DI, IO, DF, FO,
                   K, F, y_old, y, t_old, h, fext, held, out, work, flags, ys, counts):
     """Stages 13..15 and the dense output's F (7, m) of the step from (t_old, y_old) to y
     (scipy's DOP853._dense_output_impl); returns -1, or the failing evaluation's status."""
+    ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod = ka
     m = y.shape[0]
     last = out.shape[0] - 1
     for s in range(N_STAGES + 1, N_EXTENDED):
@@ -362,10 +363,11 @@ def _extra_stages(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0,
     return -1
 
 
-@numba.njit(cache=True)
-def _event_at(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
+@numba.njit(inline="always")       # (inlined: only integrate links the kernel, compiled once)
+def _event_at(ka, DI, IO, DF, FO,
               F, y_old, t_old, h, t, j, bound, side, fext, held, out, work, flags, ys, qo, counts):
     """The event function at the dense output's state at t: (value, status)."""
+    ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod = ka
     _dense(F, y_old, t_old, h, t, ys)
     derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
                ys, fext, held, out, work, flags)
@@ -377,8 +379,8 @@ def _event_at(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     return side * out[last - 1], st
 
 
-@numba.njit(cache=True)
-def _brent(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
+@numba.njit(inline="always")       # (inlined: only integrate links the kernel, compiled once)
+def _brent(ka, DI, IO, DF, FO,
            F, y_old, t_old, h, t_new, j, bound, side, fext, held, out, work, flags, ys, qo, counts):
     """The event's root in [t_old, t_new] on the dense output: scipy's brentq (its C code)
     with xtol = rtol = 4 eps, 100 iterations; (root, status of the evaluations)."""
@@ -386,11 +388,11 @@ def _brent(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, 
     rtol = 4.0 * EPS
     xpre, xcur = t_old, t_new
     xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
-    fpre, st = _event_at(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
+    fpre, st = _event_at(ka, DI, IO, DF, FO,
                          F, y_old, t_old, h, xpre, j, bound, side, fext, held, out, work, flags, ys, qo, counts)
     if st != -1:
         return xpre, st
-    fcur, st = _event_at(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
+    fcur, st = _event_at(ka, DI, IO, DF, FO,
                          F, y_old, t_old, h, xcur, j, bound, side, fext, held, out, work, flags, ys, qo, counts)
     if st != -1:
         return xcur, st
@@ -438,7 +440,7 @@ def _brent(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, 
             xcur += scur
         else:
             xcur += delta if sbis > 0 else -delta
-        fcur, st = _event_at(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
+        fcur, st = _event_at(ka, DI, IO, DF, FO,
                              F, y_old, t_old, h, xcur, j, bound, side, fext, held, out, work, flags, ys, qo, counts)
         if st != -1:
             return xcur, st
