@@ -110,8 +110,9 @@ def _parser() -> argparse.ArgumentParser:
     dy.add_argument("--rtol", type=_finite, default=None, metavar="R",
                     help="integrator relative tolerance (default 1e-8: positions to about 1e-7 relative)")
     dy.add_argument("--method", choices=["DOP853", "RK45", "Radau", "BDF", "LSODA"], default=None,
-                    help="scipy.integrate.solve_ivp method (default DOP853, LSODA for a model with joint friction; "
-                         "Radau or BDF for stiff models)")
+                    help="scipy.integrate.solve_ivp method (default: aerolink's compiled DOP853 where the compiled "
+                         "route takes the model, else scipy's DOP853, LSODA for a model with joint friction; Radau or "
+                         "BDF for stiff models)")
     dy.add_argument("--stiff", action="store_true", help="same as --method Radau")
     dy.add_argument("--fixed-step", type=_finite, metavar="H", help="integrate by RK4 at this fixed step, s (the "
                     "real-time simulator, aerolink.realtime); --dt must be a whole multiple of it")
