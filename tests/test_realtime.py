@@ -439,3 +439,56 @@ def test_a_position_input_into_a_stop_is_a_solve_error():
             sim.step()
     assert np.array_equal(rt.state, again.state)
     assert rt.output("effort:roll_input") == again.output("effort:roll_input")
+
+
+# ---- loads along a run -------------------------------------------------------------------
+
+def test_a_runs_loads_give_back_its_efforts():
+    # the statics of d'Alembert's wrenches (aerolink loads' route) against the kernel's Kane
+    # equations: a released driver's effort is its input, a driven one's what the kernel gave
+    model = SEED_MODEL()
+    rt = realtime(model, 1e-3)
+    rt.set_input("roll_input", 3000.0)
+    loads = rt.run(0.2, 10).loads.columns()
+    assert np.abs(loads["effort:roll_input"] - 3000.0).max() < 1e-9 * 3000.0
+    driven = realtime(model, 1e-3, positions=["roll_input"])
+    res = None
+    for i in range(1, 201):
+        driven.set_input("position:roll_input", 5.0 - 4.0 * math.sin(math.pi * i / 200))
+        res = driven.run(i * 1e-3)
+        if i == 100:
+            mid = res
+    for r in (mid, res):
+        out, loads = r.columns(), r.loads.columns()
+        assert abs(loads["effort:roll_input"][-1] - out["effort:roll_input"][-1]) < 1e-9 * 2e5
+
+
+def test_a_runs_rod_forces_follow_inverse_dynamics():
+    # the stick on a 2 Hz, 10 deg sine by position: the rod forces along the run against inverse
+    # dynamics on the exact motion (its own kinematics), to the position inputs' second order
+    from aerolink.dynamics import inverse
+
+    d = SEED_MODEL().to_dict()
+    d["drivers"]["roll_input"]["motion"] = {"type": "sine", "amplitude": 10.0, "frequency": 2.0}
+    moved = al.model_from_dict(d)
+    rt = realtime(SEED_MODEL(), 1e-3, positions=["roll_input"])
+    times = 1e-3 * np.arange(1, 501)
+    rows = []
+    for t in times:
+        rt.set_input("position:roll_input", 10.0 * math.sin(4 * math.pi * t))
+        rows.append(rt.run(t).loads.columns())
+    ref = inverse(moved, times).columns()
+    for rod in ("CD", "AB", "C1D1", "EF"):
+        got = np.array([r[f"force:{rod}"][-1] for r in rows])
+        peak = np.abs(ref[f"force:{rod}"]).max()
+        # measured 8.0e-6 to 8.3e-6 of the peak (the first steps start the sine from 5 deg at rest),
+        # 4x less at 0.5 ms
+        assert np.abs(got - ref[f"force:{rod}"])[3:].max() < 2e-5 * peak
+
+
+def test_the_loads_of_a_run_with_a_scaled_hinge_moment_are_refused():
+    rt = realtime(SEED_MODEL(), 1e-3)
+    rt.set_input("scale:right", 1.5)
+    result = rt.run(0.01)
+    with pytest.raises(al.ModelError, match="inputs.scale:right"):
+        result.loads

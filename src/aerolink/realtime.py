@@ -42,7 +42,9 @@ from __future__ import annotations
 import math
 import sys
 import types
-from dataclasses import dataclass
+import functools
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Callable
 
 import numba
 import numpy as np
@@ -52,6 +54,9 @@ from ._kernels import SINGULAR, derivative
 from ._schema import real_array
 from .errors import ModelError, SolveError
 from .tables import ColumnTable
+
+if TYPE_CHECKING:
+    from .statics import LoadsResult
 
 FAILED_STOP = -3
 """Status of a step whose stop impulse met a reduced mass matrix that is not positive definite."""
@@ -81,10 +86,11 @@ def _twice_kinetic(out, ys, k):
 @numba.njit(cache=True)
 def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO,
              y, fx, h, nsteps, every, stop_j, stop_bound, stop_side, stop_e, stop_stick, held, middles, switch,
-             driven, target, start, second, keep, ys, bj, w, M, stages, memo, kfx, out, saved, work, flags, Y, OUT):
+             driven, target, start, second, keep, ys, bj, w, M, stages, memo, kfx, out, saved, work, flags, Y, OUT, YD):
     """Advance y by nsteps steps of h (see the module docstring); fx (3, k): the efforts at a
     step's start, middle and end; held (1,): the stop the state rests on (-1: none), carried
-    from step to step; every > 0: y and out after each every-th step into the rows of Y and OUT.
+    from step to step; every > 0: y, out and dy/dt after each every-th step into the rows of
+    Y, OUT and YD.
     driven (k,): 1 for a driver moved by its position input target (k,, kernel units): over
     the step, the parabola from where it is to the target, its acceleration the second
     difference of (start, where it is, target) extrapolated to mid-step with the last step's
@@ -266,6 +272,8 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 Y[rec, i] = y[i]
             for i in range(nout):
                 OUT[rec, i] = out[i]
+            for i in range(m):
+                YD[rec, i] = k1[i]
             rec += 1
     return nsteps, -1
 
@@ -277,10 +285,24 @@ def realtime(model, dt: float = 1e-3, positions=()) -> RealTime:
 
 @dataclass(frozen=True, eq=False)
 class RealTimeResult(ColumnTable):
-    """A fixed-step run: time (N,) s and each output (N,) by its name (see RealTime.outputs)."""
+    """A fixed-step run: time (N,) s and each output (N,) by its name (see RealTime.outputs),
+    and :attr:`loads`: efforts, rod forces and reactions along it, as ``aerolink loads`` gives
+    them with d'Alembert's inertia wrenches (computed when first asked for)."""
 
     time: np.ndarray
     values: dict
+    loads_of: Callable = field(default=None, repr=False)
+
+    @functools.cached_property
+    def loads(self) -> LoadsResult:
+        """Efforts, rod forces and reactions at the run's samples, inertia, gravity, hinge
+        moments and elements included (a LoadsResult): the efforts are those each driver
+        applies (its effort input, or what its position input takes).  ModelError after a run
+        with a hinge-moment scale other than 1, or where a stop held a coordinate (its force
+        is not a wrench of the statics)."""
+        if self.loads_of is None:
+            raise ModelError("loads", "this result has no loads")
+        return self.loads_of()
 
     def __len__(self) -> int:
         return len(self.time)
@@ -476,11 +498,11 @@ class RealTime:
             raise ModelError("n", f"must be a whole number of steps >= 0, got {n!r}")
         if not self._laws:
             self._fx[:] = self._input
-            self._call(int(n), 0, self._noY, self._noOUT)
+            self._call(int(n), 0, self._noY, self._noOUT, self._noY)
             return
         for _ in range(int(n)):                 # the force laws at each step's start, middle and end
             self._efforts(self.time)
-            self._call(1, 0, self._noY, self._noOUT)
+            self._call(1, 0, self._noY, self._noOUT, self._noY)
 
     def run(self, t_end: float, every: int = 1) -> RealTimeResult:
         """From the current state to time t_end (s; rounded to whole steps): the outputs now and
@@ -490,20 +512,60 @@ class RealTime:
             raise ModelError("every", f"must be a whole number of steps >= 1, got {every!r}")
         total = max(0, math.floor(t_end / self.dt + 1e-9) - self.steps)
         N = total // every
-        Y, OUT = np.zeros((N + 1, 2 * self.k + 2)), np.zeros((N + 1, self._c.out.shape[0]))
-        Y[0], OUT[0] = self.y, self._c.out
+        m = 2 * self.k + 2
+        Y, OUT, YD = np.zeros((N + 1, m)), np.zeros((N + 1, self._c.out.shape[0])), np.zeros((N + 1, m))
+        Y[0], OUT[0], YD[0] = self.y, self._c.out, self._rates()
+        scaled = [s for s, idx in self._surfaces.items() if not np.array_equal(self._DF[idx], self._base[idx])]
+        held = bool(self._held[0] >= 0)
         times = self.time + self.dt * every * np.arange(N + 1)
         if not self._laws:
             self._fx[:] = self._input
-            self._call(N * every, every, Y[1:], OUT[1:])
+            self._call(N * every, every, Y[1:], OUT[1:], YD[1:])
         else:
             for i in range(N * every):
                 self._efforts(self.time)
                 last = (i + 1) % every == 0
                 r = (i + 1) // every
                 self._call(1, 1 if last else 0, Y[r:r + 1] if last else self._noY,
-                           OUT[r:r + 1] if last else self._noOUT)
-        return RealTimeResult(times, self._values(Y, OUT, times))
+                           OUT[r:r + 1] if last else self._noOUT, YD[r:r + 1] if last else self._noY)
+        return RealTimeResult(times, self._values(Y, OUT, times),
+                              functools.partial(self._loads, times, Y, OUT, YD, scaled, held))
+
+    def _rates(self) -> np.ndarray:
+        """dy/dt at the current state, at the efforts and driven accelerations of its evaluation
+        (the kernels' buffers are left as they were)."""
+        if self._memo[0] == 1:                  # the last step's final evaluation
+            return self._stages[0].copy()
+        c = self._c
+        kept = c.out.copy()
+        fext = self._input + (self.dyn.force_laws(self.time) if self._laws else 0.0)
+        hj = self._stop_j[self._held[0]] if self._held[0] >= 0 else -1
+        yd = derivative(*c.kernel_args, c.DI, c.IO, self._DF, c.FO, self.y.copy(), np.asarray(fext, dtype=float),
+                        hj, c.out, c.work, c.flags).copy()
+        c.out[:] = kept
+        return yd
+
+    def _loads(self, times, Y, OUT, YD, scaled, held) -> LoadsResult:
+        """The loads of a run's samples (see RealTimeResult.loads)."""
+        from .closedform import solve
+        from .dynamics import _loads
+        from .kinematics import KinematicsResult
+
+        if scaled:
+            raise ModelError(f"inputs.scale:{scaled[0]}", "the loads of a run with a hinge-moment scale other than 1 "
+                             "are not computed (the statics take the model's hinge moments)")
+        k, n, cm = self.k, self.n, self.dyn.cm
+        qo = k * k + k + 4
+        on = np.abs(OUT[:, -2]) > 0.0           # a stop's multiplier: it held a coordinate
+        if held or on.any():
+            raise ModelError("loads", f"a stop held a coordinate during the run (t = {times[np.argmax(on)]:.6g} s): "
+                             "its force is not in the loads")
+        Z, Zd, Zdd = Y[:, :k], Y[:, k:2 * k], YD[:, k:2 * k]
+        Q, Qd, Qdd, X, V, A, *_ = solve(self.dyn.kin.program, cm, Z, Zd, Zdd, OUT[0, qo:qo + n])
+        conv = np.where(cm.is_angle, 1.0 / self.dyn.model.angle_scale(), 1.0)
+        kres = KinematicsResult("time", times, cm.coordinates, cm.is_angle, Q * conv, Qd * conv, Qdd * conv,
+                                cm.point_names, X, V, A, np.zeros(len(times)), self.dyn.model.units.model_dump())
+        return _loads(self.dyn, kres, Z / cm.driver_scale)
 
     def _efforts(self, t: float) -> None:
         """The efforts of a step from time t (the inputs plus the force laws) at its start,
@@ -511,7 +573,7 @@ class RealTime:
         for row, at in enumerate((t, t + 0.5 * self.dt, t + self.dt)):
             self._fx[row] = self._input + self.dyn.force_laws(at)
 
-    def _call(self, n: int, every: int, Y, OUT) -> None:
+    def _call(self, n: int, every: int, Y, OUT, YD) -> None:
         c = self._c
         done, status = _advance(*c.kernel_args, c.DI, c.IO, self._DF, c.FO, self.y, self._fx, self.dt, n, every,
                                 self._stop_j, self._stop_bound, self._stop_side, self._stop_e, self._stop_stick,
@@ -519,7 +581,7 @@ class RealTime:
                                 self._switch, self._driven, self._target, self._before, self._second, self._keep,
                                 self._ys, self._bj, self._w, self._M, self._stages, self._memo, self._kfx,
                                 c.out, self._saved,
-                                c.work, c.flags, Y, OUT)
+                                c.work, c.flags, Y, OUT, YD)
         self.steps += done
         if status == -1:
             return
