@@ -296,6 +296,17 @@ def test_a_bar_resting_on_its_stop_stays_at_rest():
     assert abs(r["energy.dissipated"].iloc[-1] - DROP) < 0.02                # J: all the fall's energy
 
 
+def test_the_loads_of_a_run_on_a_stop_are_refused():
+    # the stop's force is no wrench of the statics: the loads would put it on the rods and drivers
+    rt = realtime(pendulum_on_stop(0.5), 1e-3)
+    result = rt.run(3.0, 100)
+    with pytest.raises(al.ModelError, match="a stop held a coordinate during the run"):
+        result.loads
+    resting = rt.run(3.1)                         # starting on the stop, too
+    with pytest.raises(al.ModelError, match="a stop held a coordinate"):
+        resting.loads
+
+
 def test_force_laws_are_sampled_at_each_stage():
     d = al.load(EXAMPLES / "aileron.yaml").to_dict()
     d["drivers"]["roll_input"]["force"] = {"type": "sine", "amplitude": 5e3, "frequency": 2.0}
