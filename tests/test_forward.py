@@ -100,6 +100,19 @@ def test_plastic_stop_holds_until_the_torque_lifts_the_bar():
     assert np.abs(E - E[0]).max() < 1e-6
 
 
+@pytest.mark.parametrize("route", ["auto", "general"])
+def test_the_loads_on_a_stop_carry_the_stops_force(route):
+    """Resting on the stop under the torque above: the effort is the torque applied (not the
+    torque plus the stop's), and the pivot carries the weight, m g = 9.81 N."""
+    law = {"type": "sine", "amplitude": 10.0, "frequency": 0.25}
+    r = Dynamics(pendulum_on_stop(0.0, law, q0=-60.0), route).run(np.linspace(0.0, 0.3, 31))
+    loads, t = r.loads.columns(), r.kinematics.values
+    assert np.abs(loads["effort:swing"] - 10.0 * np.sin(np.pi * t / 2)).max() < 1e-9
+    resting = t > 0.0                       # (at t = 0 the run has not met the stop yet: it falls)
+    assert np.abs(loads["reaction:bar.fx"][resting]).max() < 1e-9
+    assert np.abs(loads["reaction:bar.fy"][resting] - 9.81).max() < 1e-9
+
+
 def test_initial_position_beyond_a_stop_is_bad_input():
     with pytest.raises(al.ModelError) as e:
         Dynamics(pendulum_on_stop(0.5, q0=-70.0)).run(np.linspace(0.0, 0.1, 3))

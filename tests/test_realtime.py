@@ -296,15 +296,18 @@ def test_a_bar_resting_on_its_stop_stays_at_rest():
     assert abs(r["energy.dissipated"].iloc[-1] - DROP) < 0.02                # J: all the fall's energy
 
 
-def test_the_loads_of_a_run_on_a_stop_are_refused():
-    # the stop's force is no wrench of the statics: the loads would put it on the rods and drivers
-    rt = realtime(pendulum_on_stop(0.5), 1e-3)
-    result = rt.run(3.0, 100)
-    with pytest.raises(al.ModelError, match="a stop held a coordinate during the run"):
-        result.loads
-    resting = rt.run(3.1)                         # starting on the stop, too
-    with pytest.raises(al.ModelError, match="a stop held a coordinate"):
-        resting.loads
+def test_the_loads_of_a_run_on_a_stop_carry_the_stops_force():
+    # resting on the stop (e = 0) under a torque 10 sin(pi t / 2) N m until it lifts at 0.3263 s:
+    # the effort is the torque applied, the stop takes the rest (m g L cos 60 - the torque), and
+    # the pivot carries the weight, m g = 9.81 N
+    law = {"type": "sine", "amplitude": 10.0, "frequency": 0.25}
+    rt = realtime(pendulum_on_stop(0.0, law, q0=-60.0), 1e-3)
+    r = rt.run(0.3, 10)
+    loads, t = r.loads.columns(), r.time
+    assert np.abs(r.columns()["q:bar"] + 60.0).max() < 1e-9         # it rests on the stop
+    assert np.abs(loads["effort:swing"] - 10.0 * np.sin(np.pi * t / 2)).max() < 1e-9
+    assert np.abs(loads["reaction:bar.fx"][1:]).max() < 1e-9
+    assert np.abs(loads["reaction:bar.fy"][1:] - 9.81).max() < 1e-9
 
 
 def test_force_laws_are_sampled_at_each_stage():

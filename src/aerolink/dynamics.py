@@ -407,11 +407,13 @@ def _inertia(dyn: Dynamics, conf, Qdd) -> list:
     return out
 
 
-def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:
+def _loads(dyn: Dynamics, res: KinematicsResult, values, stops=None) -> LoadsResult:
     """Efforts, rod forces and reactions along a motion, inertia and gravity included
     (d'Alembert), with the drivers at values (N, k), model units.  The efforts are
     what each driver applies, force law or not (in a forward run: its force law,
-    or zero where it has none)."""
+    or zero where it has none).  stops: (held (N,), force (N,)) of a forward run, the
+    coordinate a stop holds at each sample (-1: none) and the stop's generalized force
+    along it (a torque or force on the joint, between its body and the parent)."""
     from .statics import solve_with_cables
 
     kin, cm, model = dyn.kin, dyn.cm, dyn.model
@@ -422,6 +424,10 @@ def _loads(dyn: Dynamics, res: KinematicsResult, values) -> LoadsResult:
     wrenches, deflection, moments = _applied_and_passive(dyn, conf, {d: values[:, k] for k, d in
                                                                     enumerate(cm.driver_names)})
     wrenches += _inertia(dyn, conf, Qdd)
+    if stops is not None:
+        held, force = stops
+        for j in np.unique(held[held >= 0]):
+            wrenches += joint(cm, conf, int(j), np.where(held == j, force, 0.0))
     # the efforts are what the drivers apply: a forward run's force laws come out as efforts
     effort, force, reaction, _, cables = solve_with_cables(kin, res, conf, wrenches)
     if dyn.friction:                # joint friction from the frictionless reactions, then with it

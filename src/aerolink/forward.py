@@ -569,6 +569,7 @@ def _result(dyn: Dynamics, segments, stops, seen, original=None) -> DynamicsResu
     Z, Zd, Zdd = Y[:k].T.copy(), Y[k:2 * k].T.copy(), np.zeros((N, k))
     Q, Qd, Qdd = np.zeros((N, cm.n)), np.zeros((N, cm.n)), np.zeros((N, cm.n))
     kinetic, potential = np.zeros(N), np.zeros(N)
+    held_j, stop_force = np.full(N, -1), np.zeros(N)     # the stop holding each sample, and its force
     guess, i = np.zeros(cm.n), 0
     seen_t = np.asarray(seen[0])
     c = dyn.compiled
@@ -580,6 +581,8 @@ def _result(dyn: Dynamics, segments, stops, seen, original=None) -> DynamicsResu
                 if c.status >= 0:
                     raise dyn._dead_centre(c.status, Z[i])
                 Zdd[i] = yd[k:2 * k]
+                if held is not None:
+                    held_j[i], stop_force[i] = held, c.multiplier
                 kinetic[i], potential[i] = c.energies[:2]
                 Q[i] = c.q                  # the start of the batch below (whole turns)
                 i += 1
@@ -587,7 +590,9 @@ def _result(dyn: Dynamics, segments, stops, seen, original=None) -> DynamicsResu
             if len(seen_t):
                 guess = seen[1][int(np.argmin(np.abs(seen_t - t)))]
             eq = dyn.equations(t, Z[i], Zd[i], guess)
-            Zdd[i] = _accelerations(eq, held)[0]
+            Zdd[i], force = _accelerations(eq, held)
+            if held is not None:
+                held_j[i], stop_force[i] = held, force
             guess = Q[i] = eq.q
             Qd[i], Qdd[i] = eq.B @ Zd[i], eq.B @ Zdd[i] + eq.b
             kinetic[i], potential[i] = dyn.energies(Q[i], Qd[i])
@@ -612,4 +617,5 @@ def _result(dyn: Dynamics, segments, stops, seen, original=None) -> DynamicsResu
         for j, seq, target in moved:
             _in_chart(cm, Q, Qd, Qdd, j, seq, target)
         out = replace(kres, q=Q * conv, qd=Qd * conv, qdd=Qdd * conv)
-    return DynamicsResult(out, kinetic, potential, Y[-2], Y[-1], lambda: _loads(dyn, kres, Z / cm.driver_scale))
+    return DynamicsResult(out, kinetic, potential, Y[-2], Y[-1], lambda: _loads(dyn, kres, Z / cm.driver_scale,
+                                                                                   (held_j, stop_force)))

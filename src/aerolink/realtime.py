@@ -89,8 +89,8 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
              driven, target, start, second, keep, ys, bj, w, M, stages, memo, kfx, out, saved, work, flags, Y, OUT, YD):
     """Advance y by nsteps steps of h (see the module docstring); fx (3, k): the efforts at a
     step's start, middle and end; held (1,): the stop the state rests on (-1: none), carried
-    from step to step; every > 0: y, out and dy/dt after each every-th step into the rows of
-    Y, OUT and YD.
+    from step to step; every > 0: y, out, and dy/dt with the coordinate a stop held (-1:
+    none) after each every-th step into the rows of Y, OUT and YD (2k + 3).
     driven (k,): 1 for a driver moved by its position input target (k,, kernel units): over
     the step, the parabola from where it is to the target, its acceleration the second
     difference of (start, where it is, target) extrapolated to mid-step with the last step's
@@ -274,6 +274,7 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 OUT[rec, i] = out[i]
             for i in range(m):
                 YD[rec, i] = k1[i]
+            YD[rec, m] = final                   # the coordinate a stop held in that evaluation
             rec += 1
     return nsteps, -1
 
@@ -297,9 +298,9 @@ class RealTimeResult(ColumnTable):
     def loads(self) -> LoadsResult:
         """Efforts, rod forces and reactions at the run's samples, inertia, gravity, hinge
         moments and elements included (a LoadsResult): the efforts are those each driver
-        applies (its effort input, or what its position input takes).  ModelError after a run
-        with a hinge-moment scale other than 1, or where a stop held a coordinate (its force
-        is not a wrench of the statics)."""
+        applies (its effort input, or what its position input takes); a stop that holds a
+        coordinate acts on its joint with the force that holds it.  ModelError after a run
+        with a hinge-moment scale other than 1."""
         if self.loads_of is None:
             raise ModelError("loads", "this result has no loads")
         return self.loads_of()
@@ -401,6 +402,7 @@ class RealTime:
         self._memo, self._kfx = np.zeros(1, dtype=np.int64), np.zeros(k)
         self._saved = np.zeros_like(c.out)
         self._noY, self._noOUT = np.zeros((0, 2 * k + 2)), np.zeros((0, c.out.shape[0]))
+        self._noYD = np.zeros((0, 2 * k + 3))
         self._input = np.zeros(k)
         self._fx = np.zeros((3, k))              # the efforts at a step's start, middle and end
         self.outputs = ([f"q:{c_}" for c_ in cm.coordinates] + [f"qd:{c_}" for c_ in cm.coordinates]
@@ -498,11 +500,11 @@ class RealTime:
             raise ModelError("n", f"must be a whole number of steps >= 0, got {n!r}")
         if not self._laws:
             self._fx[:] = self._input
-            self._call(int(n), 0, self._noY, self._noOUT, self._noY)
+            self._call(int(n), 0, self._noY, self._noOUT, self._noYD)
             return
         for _ in range(int(n)):                 # the force laws at each step's start, middle and end
             self._efforts(self.time)
-            self._call(1, 0, self._noY, self._noOUT, self._noY)
+            self._call(1, 0, self._noY, self._noOUT, self._noYD)
 
     def run(self, t_end: float, every: int = 1) -> RealTimeResult:
         """From the current state to time t_end (s; rounded to whole steps): the outputs now and
@@ -513,10 +515,9 @@ class RealTime:
         total = max(0, math.floor(t_end / self.dt + 1e-9) - self.steps)
         N = total // every
         m = 2 * self.k + 2
-        Y, OUT, YD = np.zeros((N + 1, m)), np.zeros((N + 1, self._c.out.shape[0])), np.zeros((N + 1, m))
+        Y, OUT, YD = np.zeros((N + 1, m)), np.zeros((N + 1, self._c.out.shape[0])), np.zeros((N + 1, m + 1))
         Y[0], OUT[0], YD[0] = self.y, self._c.out, self._rates()
         scaled = [s for s, idx in self._surfaces.items() if not np.array_equal(self._DF[idx], self._base[idx])]
-        held = bool(self._held[0] >= 0)
         times = self.time + self.dt * every * np.arange(N + 1)
         if not self._laws:
             self._fx[:] = self._input
@@ -527,25 +528,26 @@ class RealTime:
                 last = (i + 1) % every == 0
                 r = (i + 1) // every
                 self._call(1, 1 if last else 0, Y[r:r + 1] if last else self._noY,
-                           OUT[r:r + 1] if last else self._noOUT, YD[r:r + 1] if last else self._noY)
+                           OUT[r:r + 1] if last else self._noOUT, YD[r:r + 1] if last else self._noYD)
         return RealTimeResult(times, self._values(Y, OUT, times),
-                              functools.partial(self._loads, times, Y, OUT, YD, scaled, held))
+                              functools.partial(self._loads, times, Y, OUT, YD, scaled))
 
     def _rates(self) -> np.ndarray:
-        """dy/dt at the current state, at the efforts and driven accelerations of its evaluation
-        (the kernels' buffers are left as they were)."""
+        """dy/dt at the current state, at the efforts and driven accelerations of its evaluation,
+        and the coordinate a stop holds (-1: none; the kernels' buffers are left as they were)."""
+        hj = self._stop_j[self._held[0]] if self._held[0] >= 0 else -1
         if self._memo[0] == 1:                  # the last step's final evaluation
-            return self._stages[0].copy()
+            return np.append(self._stages[0], hj)
         c = self._c
         kept = c.out.copy()
         fext = self._input + (self.dyn.force_laws(self.time) if self._laws else 0.0)
-        hj = self._stop_j[self._held[0]] if self._held[0] >= 0 else -1
         yd = derivative(*c.kernel_args, c.DI, c.IO, self._DF, c.FO, self.y.copy(), np.asarray(fext, dtype=float),
-                        hj, c.out, c.work, c.flags).copy()
+                        hj, c.out, c.work, c.flags)
+        yd = np.append(yd, hj)
         c.out[:] = kept
         return yd
 
-    def _loads(self, times, Y, OUT, YD, scaled, held) -> LoadsResult:
+    def _loads(self, times, Y, OUT, YD, scaled) -> LoadsResult:
         """The loads of a run's samples (see RealTimeResult.loads)."""
         from .closedform import solve
         from .dynamics import _loads
@@ -556,16 +558,14 @@ class RealTime:
                              "are not computed (the statics take the model's hinge moments)")
         k, n, cm = self.k, self.n, self.dyn.cm
         qo = k * k + k + 4
-        on = np.abs(OUT[:, -2]) > 0.0           # a stop's multiplier: it held a coordinate
-        if held or on.any():
-            raise ModelError("loads", f"a stop held a coordinate during the run (t = {times[np.argmax(on)]:.6g} s): "
-                             "its force is not in the loads")
         Z, Zd, Zdd = Y[:, :k], Y[:, k:2 * k], YD[:, k:2 * k]
+        held = YD[:, 2 * k + 2].astype(int)      # a stop's force, the multiplier, where one holds
+        stops = held, np.where(held >= 0, OUT[:, -2], 0.0)
         Q, Qd, Qdd, X, V, A, *_ = solve(self.dyn.kin.program, cm, Z, Zd, Zdd, OUT[0, qo:qo + n])
         conv = np.where(cm.is_angle, 1.0 / self.dyn.model.angle_scale(), 1.0)
         kres = KinematicsResult("time", times, cm.coordinates, cm.is_angle, Q * conv, Qd * conv, Qdd * conv,
                                 cm.point_names, X, V, A, np.zeros(len(times)), self.dyn.model.units.model_dump())
-        return _loads(self.dyn, kres, Z / cm.driver_scale)
+        return _loads(self.dyn, kres, Z / cm.driver_scale, stops)
 
     def _efforts(self, t: float) -> None:
         """The efforts of a step from time t (the inputs plus the force laws) at its start,
