@@ -506,3 +506,11 @@ def test_the_loads_of_a_run_with_a_scaled_hinge_moment_are_refused():
     result = rt.run(0.01)
     with pytest.raises(al.ModelError, match="inputs.scale:right"):
         result.loads
+
+
+def test_a_released_drivers_effort_output_is_the_input_held():
+    # as the FMU's effort input reads back: the value set, before and after the steps it acts on
+    rt = realtime(SEED_MODEL(), 1e-3)
+    rt.set_input("roll_input", 5.0)
+    assert rt.output("effort:roll_input") == 5.0
+    assert list(rt.run(0.003).columns()["effort:roll_input"]) == [5.0] * 4

@@ -503,7 +503,7 @@ class RealTime:
             self._call(int(n), 0, self._noY, self._noOUT, self._noYD)
             return
         for _ in range(int(n)):                 # the force laws at each step's start, middle and end
-            self._efforts(self.time)
+            self._efforts()
             self._call(1, 0, self._noY, self._noOUT, self._noYD)
 
     def run(self, t_end: float, every: int = 1) -> RealTimeResult:
@@ -524,7 +524,7 @@ class RealTime:
             self._call(N * every, every, Y[1:], OUT[1:], YD[1:])
         else:
             for i in range(N * every):
-                self._efforts(self.time)
+                self._efforts()
                 last = (i + 1) % every == 0
                 r = (i + 1) // every
                 self._call(1, 1 if last else 0, Y[r:r + 1] if last else self._noY,
@@ -567,10 +567,12 @@ class RealTime:
                                 cm.point_names, X, V, A, np.zeros(len(times)), self.dyn.model.units.model_dump())
         return _loads(self.dyn, kres, Z / cm.driver_scale, stops)
 
-    def _efforts(self, t: float) -> None:
-        """The efforts of a step from time t (the inputs plus the force laws) at its start,
-        middle and end, the times of the RK4 stages."""
-        for row, at in enumerate((t, t + 0.5 * self.dt, t + self.dt)):
+    def _efforts(self) -> None:
+        """The efforts of the next step (the inputs plus the force laws) at its start, middle
+        and end, the times of the RK4 stages (its end at the next step's start time, so that
+        the next step can take this one's final evaluation as its first)."""
+        t = self.time
+        for row, at in enumerate((t, t + 0.5 * self.dt, (self.steps + 1) * self.dt)):
             self._fx[row] = self._input + self.dyn.force_laws(at)
 
     def _call(self, n: int, every: int, Y, OUT, YD) -> None:
@@ -638,7 +640,12 @@ class RealTime:
         eo = qo + 2 * n + k * n
         for d in self._drivers:
             if want(f"effort:{d}"):
-                out[f"effort:{d}"] = OUT[:, eo + cm.driver_names.index(d)].copy()
+                i = cm.driver_names.index(d)
+                if d in self._positions:         # what the motion takes, from the kernel
+                    out[f"effort:{d}"] = OUT[:, eo + i].copy()
+                else:                            # what it applies: the input held, and its force law
+                    out[f"effort:{d}"] = (np.full(N, self._input[i]) if not self._laws else
+                                          np.array([self._input[i] + self.dyn.force_laws(t)[i] for t in times]))
         energy = {"energy.kinetic": OUT[:, k * k + k], "energy.potential": OUT[:, k * k + k + 1],
                   "energy.dissipated": Y[:, 2 * k], "energy.applied": Y[:, 2 * k + 1]}
         out |= {key: v.copy() for key, v in energy.items() if want(key)}
