@@ -127,7 +127,8 @@ static void failure(Instance *c, int64_t st, double t) {
 /* the outputs' evaluation at the current state */
 static fmi2Status evaluate(Instance *c) {
     if (c->fresh) return fmi2OK;
-    int64_t st = al_derivative(c->m, c->w, c->DF, c->y, c->fext, -1, c->out, c->yd);
+    int64_t st = al_derivative(c->m, c->w, c->DF, c->y, c->fext, c->held >= 0 ? c->m->stop_j[c->held] : -1,
+                               c->out, c->yd);   /* with the stop the state rests on, as the step's */
     if (st != -1) {
         failure(c, st, c->t0 + c->steps * c->dt);
         return fmi2Error;
