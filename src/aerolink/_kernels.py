@@ -462,7 +462,9 @@ def mat(M, v):
 @numba.njit(cache=True)
 def rotvec_jinv(Rr):
     """The rotation vector theta of a rotation matrix and J_l^-1(theta), the inverse of
-    SO(3)'s left Jacobian (d theta = J^-1 d phi for a rotation d phi on the left)."""
+    SO(3)'s left Jacobian (d theta = J^-1 d phi for a rotation d phi on the left).  The
+    kernels call :func:`rotvec_jinv_into`; this small kernel is the tests' way in (and
+    their probe of the first-use compile notice)."""
     J = np.empty((3, 3))
     th = rotvec_jinv_into(Rr, J)
     return th, J
@@ -535,10 +537,7 @@ def _floats(D, O, s, width=-1):
     return D[O[s]:O[s + 1]].reshape(((O[s + 1] - O[s]) // width, width))
 
 
-SMALL_WORK = -7
-"""Status of an evaluation given a workspace shorter than :func:`equations_size` (nothing is done)."""
-SINGULAR = -5
-"""Status of a derivative whose reduced mass matrix (with a held stop's row) is singular."""
+SMALL_WORK, SINGULAR = layout.SMALL_WORK, layout.SINGULAR     # the statuses (see aerolink._layout)
 
 
 @register_jitable
@@ -598,7 +597,8 @@ def _interp(x, xp, fp, m):
 def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, z, zd, fext, out,
               work, flags):
     """Fill out = [Mr (k*k), Fr (k), KE, PE, damping power, applied power, q (n),
-    qdd at zdd = 0 (n), partial rates B^T (k*n), ...]; q continues from the q in out
+    qdd at the released coordinates' zdd = 0 and the driven ones' accelerations (DF's
+    DRIVEN section; Fr holds their inertia) (n), partial rates B^T (k*n), ...]; q continues from the q in out
     (out's last k + 2 entries are :func:`derivative`'s).
     DI, IO, DF, FO: the model's parameters in the sections of aerolink._layout.
     work: floats, at least :func:`equations_size`; flags: booleans, at least k + 1 (their

@@ -42,6 +42,13 @@ the state's, its acceleration the second entry, kernel units per s^2), else 0 (r
 0: the table width."""
 
 
+# the kernels' statuses beside -1 (done) and the op index of a dead centre (>= 0)
+SINGULAR = -5
+"""A derivative whose reduced mass matrix (with a held stop's row) is singular."""
+SMALL_WORK = -7
+"""An evaluation given a workspace shorter than the kernels' sizes (nothing is done)."""
+
+
 def pack(ints: dict, floats: dict, table_width: int):
     """(DI, IO, DF, FO) from {section: rows} (rows of each section's width)."""
     def flat(sections, widths, dtype):

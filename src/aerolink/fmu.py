@@ -157,6 +157,7 @@ class _Export:
                                            f"effort:{d} and position:{d} were both asked for")
         if positions:                         # the simulator with them (its initial state: at rest)
             rt = RealTime(model, dt, positions)
+            dyn = rt.dyn
         self.dt = dt = rt.dt
         self.dyn, self.c = dyn, rt._c
         self.stops, self.stop_stick = rt._stops, rt._stop_stick

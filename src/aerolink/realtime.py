@@ -5,27 +5,36 @@
 route is refused) with classical RK4 at the fixed step dt, in a numba loop that
 does no Python work per step.  The inputs are held over a step (zero-order
 hold): an effort on each released driver, and a scale per surface on its hinge
-moment (the dynamic pressure ratio).  Dependent coordinates come from the
-kinematics at every evaluation, so there is no constraint drift.
+moment (the dynamic pressure ratio); a driver moved by a position input follows
+the parabola of step 0 below.  Dependent coordinates come from the kinematics at
+every evaluation, so there is no constraint drift.
 
 One step of size h from the state y = [z, zd, dissipated, applied] (kernel
 units: rad, model length; the model's force unit), every derivative evaluation
-``f(y) = aerolink._kernels.derivative(..., y, fext, -1, out)`` with the one
-buffer ``out``, so that each evaluation's kinematics continues from the q of the
-one before (across stages and steps):
+``f(y) = aerolink._kernels.derivative(..., y, fext, held, out, work, flags)``
+with the one buffer ``out``, so that each evaluation's kinematics continues from
+the q of the one before (across stages and steps):
 
+0. Each driver moved by position, from where it is (u) to its input T: its rate
+   becomes ``(T - u) / h - 0.5 h a`` and its acceleration over the stages ``a =
+   1.5 d2 - 0.5 d2'``, where ``d2 = (T - 2 u + u') / h^2`` is the second difference
+   of the inputs (u' where it was a step before, d2' the last step's d2): the
+   parabola to T with d2 extrapolated to mid-step.  The last evaluation, at the
+   new state, takes ``2 a - d2`` (d2 extrapolated to the step's end).
 1. ``k1 = f(y)``, ``k2 = f(y + (0.5 h) k1)``, ``k3 = f(y + (0.5 h) k2)``,
    ``k4 = f(y + h k3)`` and ``y' = y + (h / 6) (((k1 + 2 k2) + 2 k3) + k4)``,
    entry by entry in that order.  k1 is the previous step's last evaluation where
    that was of the same state at the same efforts and held stop (the same numbers,
    not computed twice).
-2. A dead centre at any evaluation (its status >= 0) fails the step, and the
-   state stays where it was.
+2. A dead centre at any evaluation (its status >= 0), or any other status but -1,
+   fails the step, and the state stays where it was (position inputs included).
 3. The joint stops, in the order of :func:`aerolink.forward._stops`, after
    ``f(y')``: the first stop whose coordinate q_j is beyond its bound (``side
    (q_j - bound) > 0``) and moves further out (``side vn > 0``, ``vn = B_j zd``)
-   takes, with ``w = Mr^-1 B_j^T`` (Gauss elimination without pivoting: Mr is
-   positive definite) and ``g = B_j w``, ``z += w (bound - q_j) / g`` (one linear
+   takes, with ``w = Mr^-1 B_j^T`` over the released coordinates (Gauss
+   elimination without pivoting: Mr is positive definite; w is 0 on the driven
+   ones, and a stop that only they move fails the step: FAILED_DRIVEN) and
+   ``g = B_j w``, ``z += w (bound - q_j) / g`` (one linear
    position correction) and ``zd -= w (1 + e) vn / g`` (a restitution impulse,
    ``vn -> -e vn``); the kinetic energy this takes, ``0.5 zd^T Mr zd`` before
    minus after with the Mr of ``f(y')``, joins the dissipated energy, and
@@ -102,7 +111,7 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
     memo (1,): 1 where stages[0] holds f(y) at the efforts kfx (k,) and the held stop, as the
     last step's final evaluation leaves it (a step's first stage is then that evaluation).
     Returns (steps done, status: -1, the op of a dead centre, FAILED_CHART, FAILED_STOP,
-    FAILED_FINITE or aerolink._kernels.SINGULAR); out then holds the evaluation of y, saved a
+    FAILED_FINITE, FAILED_DRIVEN or aerolink._kernels.SINGULAR); out then holds the evaluation of y, saved a
     copy of it."""
     k, n = DI[IO[layout.SIZES]], DI[IO[layout.SIZES] + 1]
     m = 2 * k + 2
@@ -328,13 +337,15 @@ class RealTime:
     only position inputs move is an error when they drive into it; the energy outputs do
     not count the work of position inputs.
     Outputs (:meth:`output`, names in :attr:`outputs`, model units): ``q:<coordinate>``,
-    ``qd:<coordinate>``, ``deflection:<surface>``, ``effort:<driver>`` (what it applies)
+    ``qd:<coordinate>``, ``deflection:<surface>``, ``effort:<driver>`` (what it applies:
+    its input and force law, or for a driver moved by position what its motion takes)
     and ``energy.kinetic``, ``energy.potential``, ``energy.dissipated`` (dampers and stop
     impacts, accumulated), ``energy.applied`` (work of hinge moments, loads and efforts,
     accumulated).  The step is that of the module docstring.
 
     Raises ModelError for a bad dt, a model that needs the general route, an initial
-    position beyond a stop or a coordinate that moves no mass.
+    position beyond a stop, a coordinate that moves no mass, or a position input on
+    something that is not a released driver or on a driver with a force law.
     """
 
     def __init__(self, model, dt: float = 1e-3, positions=()):

@@ -30,10 +30,8 @@ from .elements import KINDS as ELEMENT_KINDS
 from .errors import SolveError
 from .statics import surface_signs
 
-
-SINGULAR = -5
-"""The status of a derivative whose system is singular (aerolink._kernels.SINGULAR; here so
-that importing this module does not import numba)."""
+SINGULAR = layout.SINGULAR
+"""The status of a derivative whose system is singular (aerolink._layout.SINGULAR)."""
 
 
 @functools.cache
@@ -53,7 +51,8 @@ class Compiled:
 
     After ``status = self(z, zd, fext)`` (status -1, or the op index of a dead
     centre) or :meth:`derivative`: ``Mr`` (k, k), ``Fr`` (k,), ``kinetic``, ``potential``,
-    ``damping_power``, ``applied_power``, ``q`` (n,), ``b`` (n,, qdd at zdd = 0)
+    ``damping_power``, ``applied_power``, ``q`` (n,), ``b`` (n,, qdd at zdd = 0; with
+    drivers moved by position, at their accelerations)
     and ``B`` (n, k), and after :meth:`derivative` ``efforts`` (k,: each driver's effort,
     what it applies where released, what its motion takes where driven by position), all
     views of one buffer, valid until the next call.  ``work`` and

@@ -1,5 +1,5 @@
 /* The closed-form kinematics, the reduced equations of motion and the fixed-step
- * real-time step of aerolink, in C: a line-by-line port of aerolink._kernels (run,
+ * real-time step of aerolink, in C: a line-by-line port of aerolink._kernels (run_with,
  * equations, derivative) for one linkage (no variants), over the same packed
  * arrays (aerolink.reduced.Compiled: kernel_args, DI, IO, DF, FO).
  *
@@ -44,15 +44,17 @@ al_work *al_work_new(const al_model *m);
 void al_work_free(al_work *w);
 int64_t al_k(const al_model *m);
 int64_t al_n(const al_model *m);
-/* The size of the kernel's out buffer [Mr, Fr, KE, PE, Pd, Pa, q, b, B^T, multiplier,
- * status] (see aerolink.reduced.Compiled); its q is where the next evaluation continues from. */
+/* The size of the kernel's out buffer [Mr, Fr, KE, PE, Pd, Pa, q, b, B^T, efforts (k),
+ * multiplier, status] (see aerolink.reduced.Compiled); its q is where the next evaluation
+ * continues from. */
 int64_t al_out_size(const al_model *m);
 
 /* aerolink._kernels.equations: -1, or the op index of a dead centre. */
 int64_t al_equations(const al_model *m, al_work *w, const double *DF, const double *z, const double *zd,
                      const double *fext, double *out);
 /* aerolink._kernels.derivative into yd (2k + 2): -1, or the op of a dead centre;
- * AL_SINGULAR where the k x k (or k + 1) system is singular. */
+ * AL_SINGULAR where the system over the released coordinates (with a held stop's row)
+ * is singular. */
 int64_t al_derivative(const al_model *m, al_work *w, const double *DF, const double *y, const double *fext,
                       int64_t held, double *out, double *yd);
 /* statuses besides -1 (done) and an op index >= 0 (a dead centre) */
