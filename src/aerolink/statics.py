@@ -273,8 +273,6 @@ def variant_loads(kin: Kinematics, driver: str, r: KinematicsResult, design: Des
     row's linkage built as a model of its own (the same code, one variant at a time),
     to rounding.
     """
-    if grip is not None and grip not in kin.model.points:
-        raise ModelError("grip", f"unknown point '{grip}'")
     return _loads(kin, driver, r, design, grip)
 
 
@@ -304,16 +302,21 @@ def loads(model, driver: str, values, kin: Kinematics | None = None, grip: str |
     Gravity and every force element act at rest (no damping); an element the
     statics cannot take is a ModelError at ``elements.<name>``.
     """
-    if grip is not None and grip not in model.points:
-        raise ModelError("grip", f"unknown point '{grip}'")
+    _check_grip(model, grip)                              # (before the sweep: bad input first)
     kin = _kinematics(model) if kin is None else kin
     return _loads(kin, driver, kin.sweep(model.check_driver(driver), values), None, grip)
+
+
+def _check_grip(model, grip: str | None) -> None:
+    if grip is not None and grip not in model.points:
+        raise ModelError("grip", f"unknown point '{grip}'")
 
 
 def _loads(kin: Kinematics, driver: str, r: KinematicsResult, design: Design | None, grip: str | None) -> LoadsResult:
     """`loads` along the configurations `r` of `driver`'s sweep, or of variants of the
     model with their own `design` (None: the model's)."""
     model = kin.model
+    _check_grip(model, grip)
     st = rest_configuration(kin, r, design)
     held = {d: np.full(len(r), _held_value(model, d)) for d in model.drivers if d != driver}
     wrenches, deflection, moments = applied_wrenches(kin, r.q, st.S, held | {driver: r.values},
