@@ -270,6 +270,25 @@ class CompiledModel:
             out[:, :, k] = sb * f, sb / sa * f1, sb / sa ** 2 * f2
         return out
 
+    def _jacobian_rest(self, J, q, R, w):
+        """The dot, coupler and driver rows of Phi_q into J (N, m, n), from the coordinates
+        q, body rotations R and the joints' angular screw parts w (N, n, 3); returns J."""
+        if len(self.dot_row):
+            a, b = self._dot_vectors(R)
+            ai = self.ancestors[self.dot_bodies[:, 0]]                    # (nv, n)
+            aj = self.ancestors[self.dot_bodies[:, 1]]
+            # d(a.b)/dq_m = (w_m x a).b [m moves i] + a.(w_m x b) [m moves j] = w_m.(a x b) (ai - aj)
+            J[:, self.dot_row] = self.size * np.einsum("Nmi,Nvi->Nvm", w, np.cross(a, b)) * (ai.astype(float) - aj)
+        if len(self.cpl_row):
+            _, f1, _ = self._coupler(q)
+            for k, row in enumerate(self.cpl_row):
+                J[:, row, self.cpl_coords[k, 0]] = -self.cpl_weight[k] * f1[:, k]
+                J[:, row, self.cpl_coords[k, 1]] += self.cpl_weight[k]
+        dc = self.driver_coord >= 0
+        if dc.any():
+            J[:, self.driver_row[dc], self.driver_coord[dc]] = self.driver_weight[dc]
+        return J
+
     def jacobian(self, q):
         """Phi_q : (N, m, n), analytic."""
         q = np.atleast_2d(q)
@@ -290,21 +309,7 @@ class CompiledModel:
             # d(d.e)/dq_m = e.(dX_Q - dX_P)/dq_m + d.(w_m x e) [m moves P's body]
             J[:, self.line_row] = (np.einsum("Nli,Nlij->Nlj", e, JX[:, r] - JX[:, p])
                                    + np.einsum("Nmi,Nli->Nlm", w, np.cross(e, d)) * self.ancestors[self.point_body[p]])
-        if len(self.dot_row):
-            a, b = self._dot_vectors(R)
-            ai = self.ancestors[self.dot_bodies[:, 0]]                    # (nv, n)
-            aj = self.ancestors[self.dot_bodies[:, 1]]
-            # d(a.b)/dq_m = (w_m x a).b [m moves i] + a.(w_m x b) [m moves j] = w_m.(a x b) (ai - aj)
-            J[:, self.dot_row] = self.size * np.einsum("Nmi,Nvi->Nvm", w, np.cross(a, b)) * (ai.astype(float) - aj)
-        if len(self.cpl_row):
-            _, f1, _ = self._coupler(q)
-            for k, row in enumerate(self.cpl_row):
-                J[:, row, self.cpl_coords[k, 0]] = -self.cpl_weight[k] * f1[:, k]
-                J[:, row, self.cpl_coords[k, 1]] += self.cpl_weight[k]
-        dc = self.driver_coord >= 0
-        if dc.any():
-            J[:, self.driver_row[dc], self.driver_coord[dc]] = self.driver_weight[dc]
-        return J
+        return self._jacobian_rest(J, q, R, w)
 
     def jacobian_at(self, q, R, X, S):
         """Phi_q : (N, m, n) at configurations given whole: coordinates q (N, n), body
@@ -339,21 +344,7 @@ class CompiledModel:
                 # d(d.e)/dq_m = e.(dX_Q - dX_P)/dq_m + d.(w_m x e) [m moves P's body]
                 J[:, row] = (np.einsum("Ni,Nij->Nj", e[:, k], JX[r] - JX[p])
                              + np.einsum("Nmi,Ni->Nm", w, np.cross(e[:, k], d[:, k])) * self.ancestors[self.point_body[p]])
-        if len(self.dot_row):
-            a, b = self._dot_vectors(R)
-            ai = self.ancestors[self.dot_bodies[:, 0]]                    # (nv, n)
-            aj = self.ancestors[self.dot_bodies[:, 1]]
-            # d(a.b)/dq_m = (w_m x a).b [m moves i] + a.(w_m x b) [m moves j] = w_m.(a x b) (ai - aj)
-            J[:, self.dot_row] = self.size * np.einsum("Nmi,Nvi->Nvm", w, np.cross(a, b)) * (ai.astype(float) - aj)
-        if len(self.cpl_row):
-            _, f1, _ = self._coupler(q)
-            for k, row in enumerate(self.cpl_row):
-                J[:, row, self.cpl_coords[k, 0]] = -self.cpl_weight[k] * f1[:, k]
-                J[:, row, self.cpl_coords[k, 1]] += self.cpl_weight[k]
-        dc = self.driver_coord >= 0
-        if dc.any():
-            J[:, self.driver_row[dc], self.driver_coord[dc]] = self.driver_weight[dc]
-        return J
+        return self._jacobian_rest(J, q, R, w)
 
     def phi_t(self, L, Ld, cd):
         """dPhi/dt : (N, m) for rod lengths L, their rates Ld (N, nr), driver rates cd (N, nd)."""
