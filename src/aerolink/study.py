@@ -416,27 +416,25 @@ def _chunk(model, driver, grid, draws, responses, per_model=False):
             cols[col] = np.full(n * T, np.nan)
         good = np.flatnonzero(~bad)
         varied = {kind: {name for k, name, _ in draws if k == kind} for kind in ("point", "axis")}
-        batched = None
-        if not per_model and good.size and variants_refusal(model, varied["point"], varied["axis"]) is None:
-            batched = {col: [] for col in wanted}
-            per_block = max(1, STATICS_BLOCK_ROWS // T)
-            try:
-                for lo in range(0, good.size, per_block):
-                    some = good[lo:lo + per_block]
-                    rows = (slice(some[0] * T, (some[-1] + 1) * T) if some[-1] - some[0] + 1 == some.size
-                            else (some[:, None] * T + np.arange(T)).ravel())     # a view where they follow on
+        batch = not per_model and good.size and variants_refusal(model, varied["point"], varied["axis"]) is None
+        base = None
+        per_block = max(1, STATICS_BLOCK_ROWS // T if batch else good.size)
+        for lo in range(0, good.size, per_block):
+            some = good[lo:lo + per_block]
+            if batch:
+                rows = (slice(some[0] * T, (some[-1] + 1) * T) if some[-1] - some[0] + 1 == some.size
+                        else (some[:, None] * T + np.arange(T)).ravel())     # a view where they follow on
+                try:
                     block = variant_loads(kin, driver, _rows(r, rows), _design(kin, kw, rows)).columns()
+                except (ModelError, SolveError):   # a sample of the block fails: the per-model route finds which
+                    pass
+                else:
                     for col in wanted:
-                        batched[col].append(block[col])
-            except (ModelError, SolveError, KeyError):   # a sample fails, or lacks a column: the per-model
-                batched = None                             # route finds which
-        if batched is not None:
-            rows = (good[:, None] * T + np.arange(T)).ravel()
-            for col in wanted:
-                cols[col][rows] = np.concatenate(batched[col])
-        else:
-            base = _base_dict(model)
-            for i in good:
+                        cols[col][rows] = block[col]
+                    continue
+            if base is None:
+                base = _base_dict(model)
+            for i in some:
                 try:
                     lr = loads(_sample_model(base, draws, i), driver, grid).columns()
                 except (ModelError, SolveError):
