@@ -37,13 +37,17 @@ def _study(samples: int, responses: list) -> StudyFile:
         "parameters": PARAMETERS, "responses": responses})
 
 
-def kinematics(model, samples: int) -> None:
-    study = _study(samples, ["q:aileron_r@14", "q:aileron_r@-14", "qd:aileron_r@0", "max(toggle:CD)",
-                             "min(q:aileron_l)", "max(q:aileron_l)"])
-    run_study(model, _study(10, study.responses))   # warm-up
+def _timed(model, study: StudyFile):
+    """The study's result and its wall time, s, after a warm-up of 10 samples."""
+    run_study(model, _study(10, study.responses))
     t0 = time.perf_counter()
     res = run_study(model, study)
-    wall = time.perf_counter() - t0
+    return res, time.perf_counter() - t0
+
+
+def kinematics(model, samples: int) -> None:
+    res, wall = _timed(model, _study(samples, ["q:aileron_r@14", "q:aileron_r@-14", "qd:aileron_r@0",
+                                               "max(toggle:CD)", "min(q:aileron_l)", "max(q:aileron_l)"]))
     n = samples * STEPS
     print(f"kinematics: {samples} samples x {STEPS} travel values = {n:,} configurations in {wall:.2f} s "
           f"({wall / n * 1e6:.2f} us per configuration); failed {res.summary['failed']}")
@@ -55,10 +59,7 @@ def loads(model, samples: int, per_model: int) -> None:
     import aerolink.study as study_module
 
     study = _study(samples, LOADS)
-    run_study(model, _study(10, LOADS))             # warm-up
-    t0 = time.perf_counter()
-    res = run_study(model, study)
-    wall = time.perf_counter() - t0
+    res, wall = _timed(model, study)
     n = samples * STEPS
     print(f"loads, batched statics: {samples} samples x {STEPS} travel values = {n:,} configurations in "
           f"{wall:.2f} s ({wall / n * 1e6:.2f} us per configuration); failed {res.summary['failed']}")
