@@ -20,6 +20,9 @@
   position driven into a stop nothing else can keep it off is an fmi2Error at the step
   aerolink.realtime raises its SolveError, the instance then going on from its last state;
   an unknown position name, or a driver by effort and by position, is refused at export.
+- Rod forces (outputs force:<rod>): the C evaluation with a sample per rod equals the numba
+  one to 1e-12 (and leaves the rest of out bit for bit as it was); fmpy's force:CD along a run
+  into the stops equals the statics of the simulator's states (rt.run(...).loads) to 1e-9.
 - Two instances of one FMU and an instance of another model's FMU in one process:
   different inputs, each equal to its own simulator run.
 - fmpy's own build (CMake) compiles the FMU's sources alone into a binary that runs the
@@ -142,10 +145,28 @@ def test_inputs_and_outputs_can_be_picked(tmp_path):
     assert float(md.modelVariables[0].start) == 2e-3 and md.defaultExperiment.stepSize == "0.002"
 
 
+def test_a_rod_force_output_equals_the_statics_of_the_same_run(tmp_path):
+    # the stick pushed into a stop by its effort input; fmpy's force:CD against the reactions of
+    # every joint at the simulator's states (rt.run(...).loads, statics of d'Alembert's wrenches)
+    path = fmu.export(seed(), tmp_path / "seed.fmu", outputs="deflection:right, force:CD")
+    md = fmpy.read_model_description(str(path))
+    assert [v.name for v in md.modelVariables if v.causality == "output"] == ["deflection:right", "force:CD"]
+    table = np.array([(0.0, 2.0e5), (2.0, 2.0e5)], dtype=[("time", float), ("effort:roll_input", float)])
+    got = fmpy.simulate_fmu(str(path), stop_time=0.5, output_interval=1e-3, input=table,
+                            output=["deflection:right", "force:CD"])
+    rt = realtime(seed(), 1e-3)
+    rt.set_input("roll_input", 2.0e5)
+    loads = rt.run(0.5).loads.columns()
+    peak = np.abs(loads["force:CD"]).max()
+    assert got["deflection:right"].min() < -19.0 and peak > 1e3     # N: on the stop, loaded
+    assert np.abs(got["force:CD"] - loads["force:CD"]).max() <= 1e-9 * peak
+
+
 @pytest.mark.parametrize("kwargs, location, text", [
     ({"dt": 0.0}, "dt", "positive"), ({"dt": float("nan")}, "dt", "positive"), ({"dt": "1e-3"}, "dt", "positive"),
     ({"inputs": ["effort:nothing"]}, "inputs", "unknown input 'effort:nothing'"),
     ({"outputs": ["q:wing"]}, "outputs", "unknown output 'q:wing'"),
+    ({"outputs": ["force:wing"]}, "outputs", "unknown output 'force:wing'.*force:AB"),
     ({"inputs": ["position:nope"]}, "inputs", "unknown input 'position:nope'"),
     ({"inputs": "position:roll_input, effort:roll_input"}, "inputs", "by its effort or by its position, not both"),
     ({"outputs": ["effort:roll_input"]}, "outputs", "ask for position:roll_input among the inputs"),
@@ -196,6 +217,11 @@ def c_kernel(unzipped, target):
     return lib, ctypes.addressof(ctypes.c_char.in_dll(lib, "AL_MODEL"))
 
 
+def c_rods_model(lib):
+    """AL_MODEL_RODS: the model with a driver column more per rod of Compiled.rods."""
+    return ctypes.addressof(ctypes.c_char.in_dll(lib, "AL_MODEL_RODS"))
+
+
 def ptr(a):
     return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
@@ -207,7 +233,10 @@ def test_c_derivative_equals_the_numba_kernel(exported, tmp_path, name):
     k, n = c.k, c.n
     lib, model_ptr = c_kernel(unzipped, tmp_path / "kernel.so")
     work = lib.al_work_new(model_ptr)
-    assert work
+    rods_ptr = c_rods_model(lib)
+    work_rods = lib.al_work_new(rods_ptr)
+    out_rods = np.zeros(c.out.shape[0] + len(c.rods))
+    assert work and work_rods
     rng = np.random.default_rng(5)
     out = np.zeros_like(c.out)
     checked = 0
@@ -247,8 +276,18 @@ def test_c_derivative_equals_the_numba_kernel(exported, tmp_path, name):
                 assert np.abs(out[s] - c.out[s]).max() <= 1e-12 * scale, (part, out[s], c.out[s])
             scale = np.maximum(np.abs(want).max(), 1e-300)
             assert np.abs(yd - want).max() <= 1e-12 * scale
+            if c.rods:                            # the rods' forces, each from a sample of its own
+                qo = k * k + k + 4
+                out_rods[qo:qo + n] = out[qo:qo + n]
+                assert lib.al_derivative(rods_ptr, work_rods, ptr(c.DF), ptr(y), ptr(fext), held, ptr(out_rods),
+                                         ptr(np.zeros(2 * k + 2))) == -1
+                force = c.rod_forces(y, fext, held, c.DF)
+                e = qo + 2 * n + k * n + k
+                assert np.abs(out_rods[e:e + len(c.rods)] - force).max() <= 1e-12 * np.abs(force).max()
+                assert np.array_equal(out_rods[:e], out[:e])      # the extra samples change nothing else
     finally:
         lib.al_work_free(work)
+        lib.al_work_free(work_rods)
     assert checked >= 12
 
 
@@ -257,15 +296,21 @@ def test_c_derivative_equals_the_numba_kernel(exported, tmp_path, name):
 
 def rt_run(model, changes, t_end, dt=1e-3):
     """aerolink.realtime with inputs {time: {name: value}} applied from the first step that
-    starts at or after that time; the outputs after each step, as {name: (N + 1,)}."""
+    starts at or after that time; the outputs at the start (at the first inputs: a rod's
+    force takes its efforts at once) and after each step, as {name: (N + 1,)}."""
     rt = realtime(model, dt)
     names = [x for x in rt.outputs if not x.startswith("effort:")]
-    rows = [[rt.output(x) for x in names]]
     pending = sorted(changes.items())
-    for i in range(round(t_end / dt)):
-        while pending and pending[0][0] <= i * dt:
+
+    def apply(t):
+        while pending and pending[0][0] <= t:
             for key, value in pending.pop(0)[1].items():
                 rt.set_input(key.removeprefix("effort:"), value)
+
+    apply(0.0)
+    rows = [[rt.output(x) for x in names]]
+    for i in range(round(t_end / dt)):
+        apply(i * dt)
         rt.step()
         rows.append([rt.output(x) for x in names])
     return {x: np.array(col) for x, col in zip(names, zip(*rows))}

@@ -10,6 +10,10 @@
   at omega = sqrt(2 g sin 60 / L); it rebounds at e omega and the stop takes (1 - e^2) of the
   kinetic energy m g L sin 60, to the step's tolerance (g dt in speed); the energy balance
   K + P + dissipated - applied holds to 2 m g L omega dt (the position correction's work).
+- Rod forces (outputs force:<rod>: virtual work along each rod's length, in the kernel)
+  against the statics of the run's states (every joint's reaction, rt.run(...).loads): to
+  1e-9 of the peak (1e-14 measured) through stop impacts, a stop holding, position inputs,
+  every force element and a rod driver (whose force is its effort, not an output).
 - Inputs: an effort T against a damped torsion spring k settles at T / k; a surface's
   constant hinge moment H against the spring deflects it H / k, and scale:<surface> = 2
   doubles that.
@@ -514,3 +518,72 @@ def test_a_released_drivers_effort_output_is_the_input_held():
     rt.set_input("roll_input", 5.0)
     assert rt.output("effort:roll_input") == 5.0
     assert list(rt.run(0.003).columns()["effort:roll_input"]) == [5.0] * 4
+
+
+# ---- rod forces as outputs -----------------------------------------------------------------
+
+def _rod_forces_against_the_runs_statics(rt, t_end, every=5):
+    """The largest difference of the force:<rod> outputs of a run from its loads (the statics
+    of d'Alembert's wrenches: an independent route), relative to each rod's peak; and the peaks."""
+    r = rt.run(t_end, every)
+    out, loads = r.columns(), r.loads.columns()
+    rods = [x[6:] for x in rt.outputs if x.startswith("force:")]
+    assert rods
+    worst, peaks = 0.0, {}
+    for rod in rods:
+        peaks[rod] = np.abs(loads[f"force:{rod}"]).max()
+        worst = max(worst, np.abs(out[f"force:{rod}"] - loads[f"force:{rod}"]).max() / peaks[rod])
+    return worst, peaks, out
+
+
+def test_rod_force_outputs_equal_the_statics_of_the_run_through_stop_impacts():
+    # the seed's stick pushed into the right aileron's stops: virtual work along each rod's length
+    # (the kernel) against the reactions of every joint (statics), at each sample; measured 1e-14
+    rt = realtime(SEED_MODEL(), 1e-3)
+    rt.set_input("roll_input", 2.0e5)
+    worst, peaks, out = _rod_forces_against_the_runs_statics(rt, 0.6)
+    assert worst < 1e-9
+    assert out["deflection:right"].min() < -19.0 and min(peaks.values()) > 100.0      # on the stop; N: loaded
+    rt.set_input("roll_input", -3.0e5)
+    worst, _, out = _rod_forces_against_the_runs_statics(rt, 1.0)
+    assert worst < 1e-9 and rt.output("force:EF") == out["force:EF"][-1]
+
+
+def test_rod_force_outputs_take_a_held_stop_and_every_element():
+    # the seed with every force element, a table hinge moment, a force law and a rod with lumped
+    # mass; the stick held hard against a stop (the stop's multiplier holds it) at the end
+    from test_reduced import seed_everything
+
+    rt = realtime(seed_everything(), 1e-3)
+    rt.set_input("roll_input", 4.0e5)
+    worst, _, out = _rod_forces_against_the_runs_statics(rt, 1.5)
+    assert worst < 1e-9
+    assert rt._held[0] >= 0                              # resting on a stop at the end
+    assert np.ptp(out["q:stick"][-20:]) == 0.0
+
+
+def test_rod_force_outputs_with_position_inputs():
+    rt = realtime(SEED_MODEL(), 1e-3, positions=["roll_input"])
+    worst_all = 0.0
+    for i in range(1, 101):
+        rt.set_input("position:roll_input", 5.0 - 8.0 * math.sin(math.pi * i / 100))
+        worst, *_ = _rod_forces_against_the_runs_statics(rt, i * 1e-3, 1)
+        worst_all = max(worst_all, worst)
+    assert worst_all < 1e-9
+
+
+def test_a_driven_rods_force_is_its_drivers_effort_and_the_others_are_outputs():
+    # the flap's actuator is a rod driver: its force is effort:<driver>; the push rod's output, with
+    # the actuator's length a driver column of its own, equals the run's statics (0 measured)
+    d = al.load(EXAMPLES / "flap.yaml").to_dict()
+    for body in d["bodies"].values():
+        o = body["joint"]["origin"]
+        body.update(mass=2.0, com=[o[0] + 50, o[1] + 20, o[2]], inertia=[4e3, 5e3, 6e3, 0, 0, 0])
+    rt = realtime(al.model_from_dict(d), 1e-3)
+    cm, c = rt.dyn.cm, rt.dyn.compiled
+    driven = {cm.rod_names[r] for r in cm.driver_rod if r >= 0}
+    assert driven == {"actuator"} and c.rods == ("push_rod",)
+    assert "force:actuator" not in rt.outputs and "effort:stroke" in rt.outputs
+    rt.set_input("stroke", 100.0)
+    worst, peaks, _ = _rod_forces_against_the_runs_statics(rt, 0.3)
+    assert worst < 1e-9 and peaks["push_rod"] > 10.0

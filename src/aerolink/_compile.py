@@ -18,11 +18,11 @@ import functools
 import sys
 
 FAMILIES = {
-    ("aerolink._kernels", "run_with"): ("the closed-form kinematics kernel", 8),
+    ("aerolink._kernels", "run_with"): ("the closed-form kinematics kernel", 10),
     ("aerolink._kernels", "equations"): ("the reduced equations of motion", 25),
     ("aerolink._kernels", "derivative"): ("the reduced equations of motion", 25),
     ("aerolink._kernels", "rotvec_jinv"): ("the reduced equations of motion", 25),
-    ("aerolink.realtime", "_advance"): ("the fixed-step simulator", 6),
+    ("aerolink.realtime", "_advance"): ("the fixed-step simulator", 8),
     ("aerolink.dop853", "integrate"): ("the adaptive integrator", 45),
 }
 """(module, kernel) -> (what it belongs to, its first-use compile time in s, measured

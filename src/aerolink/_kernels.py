@@ -11,10 +11,43 @@ processes load the compiled code from ``__pycache__``.
 """
 import numba
 import numpy as np
-from numba.extending import register_jitable
+from numba.core import cgutils, types
+from numba.core.imputils import impl_ret_borrowed
+from numba.extending import intrinsic, register_jitable
+from numba.np.arrayobj import make_array, populate_array
 
 from . import _layout as layout
 from .joints import REVOLUTE
+
+
+@intrinsic
+def _shaped(typingctx, a, shape):
+    """a.reshape(shape) for a C-contiguous a of at least prod(shape) elements (not
+    checked): the same view as numba's reshape, with its strides built inline.  numba's
+    reshape calls two out-of-line helpers per view (normalize_reshape_value and
+    numba_attempt_nocopy_reshape) and hands them the shape and strides through memory, so
+    that LLVM knows no view's strides afterwards; with some 60 views per call that made a
+    derivative evaluation of the seed 6.1 us instead of 3.2 us (measured)."""
+    if not (isinstance(a, types.Array) and a.layout == "C" and isinstance(shape, types.UniTuple)
+            and isinstance(shape.dtype, types.Integer)):
+        return None
+    nd = shape.count
+    ret = a.copy(ndim=nd, layout="C")
+
+    def codegen(context, builder, sig, args):
+        ary = make_array(sig.args[0])(context, builder, args[0])
+        dims = [context.cast(builder, d, shape.dtype, types.intp) for d in cgutils.unpack_tuple(builder, args[1], nd)]
+        strides = [None] * nd
+        step = ary.itemsize
+        for i in range(nd - 1, -1, -1):
+            strides[i] = step
+            step = builder.mul(step, dims[i])
+        view = make_array(sig.return_type)(context, builder)
+        populate_array(view, data=ary.data, shape=dims, strides=strides, itemsize=ary.itemsize,
+                       meminfo=ary.meminfo, parent=ary.parent)
+        return impl_ret_borrowed(context, builder, sig.return_type, view._getvalue())
+
+    return ret(a, shape), codegen
 
 
 # ---- closed-form kinematics ---------------------------------------------------------------
@@ -104,16 +137,16 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
     for i in range(size):
         work[i] = 0.0
     o = 9 * (nb + 1)
-    R = work[0:o].reshape((nb + 1, 3, 3))
-    t = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    R = _shaped(work[0:o], (nb + 1, 3, 3))
+    t = _shaped(work[o:o + 3 * (nb + 1)], (nb + 1, 3))
     o += 3 * (nb + 1)
-    w = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    w = _shaped(work[o:o + 3 * (nb + 1)], (nb + 1, 3))
     o += 3 * (nb + 1)
-    v0 = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    v0 = _shaped(work[o:o + 3 * (nb + 1)], (nb + 1, 3))
     o += 3 * (nb + 1)
-    al = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    al = _shaped(work[o:o + 3 * (nb + 1)], (nb + 1, 3))
     o += 3 * (nb + 1)
-    a0 = work[o:o + 3 * (nb + 1)].reshape((nb + 1, 3))
+    a0 = _shaped(work[o:o + 3 * (nb + 1)], (nb + 1, 3))
     o += 3 * (nb + 1)
     for k in range(3):
         R[nb, k, k] = 1.0
@@ -133,14 +166,14 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
     tmp = work[o + 15:o + 18]
     vQ = work[o + 18:o + 21]
     aQ = work[o + 21:o + 24]
-    rot = work[o + 24:o + 33].reshape((3, 3))
+    rot = _shaped(work[o + 24:o + 33], (3, 3))
     o += 33
     # (the sample loop below repeats these helpers' arithmetic inline: through the
     # helpers it runs at 3.2 instead of 2.1 us per sample, measured on the seed)
     # the RSSR terms (a, b) at q_start: a block whose (a, b) turns over between
     # samples has passed through a singular position (a = b = 0, where the two
     # branches cross); the fixed branch sign would jump to the other branch
-    abp = work[o:o + 2 * nops].reshape((nops, 2))
+    abp = _shaped(work[o:o + 2 * nops], (nops, 2))
     if G == 1:
         for i in range(nops):
             kind, b, j, pp, qq = ops[i, 0], ops[i, 1], ops[i, 2], ops[i, 4], ops[i, 5]
@@ -523,7 +556,7 @@ def _ints(D, O, s):
     """Section s of the packed integers, one row per item of its declared width
     (aerolink._layout.INT_WIDTH)."""
     width = layout.INT_WIDTH[s]
-    return D[O[s]:O[s + 1]].reshape(((O[s + 1] - O[s]) // width, width))
+    return _shaped(D[O[s]:O[s + 1]], ((O[s + 1] - O[s]) // width, width))
 
 
 @numba.njit(inline="always")
@@ -533,28 +566,28 @@ def _floats(D, O, s, width=-1):
     if width < 0:
         width = layout.FLOAT_WIDTH[s]
     if width == 0:
-        return D[O[s]:O[s]].reshape((0, 1))
-    return D[O[s]:O[s + 1]].reshape(((O[s + 1] - O[s]) // width, width))
+        return _shaped(D[O[s]:O[s]], (0, 1))
+    return _shaped(D[O[s]:O[s + 1]], ((O[s + 1] - O[s]) // width, width))
 
 
 SMALL_WORK, SINGULAR = layout.SMALL_WORK, layout.SINGULAR     # the statuses (see aerolink._layout)
 
 
 @register_jitable
-def equations_size(k, n, npx, nb, nops, nrod, nf):
+def equations_size(k, n, npx, nb, nops, nrod, nf, nd):
     """Length of the float workspace of :func:`equations` (k independent coordinates, n
-    coordinates, npx points, nb bodies, nops ops, nrod rods, nf body frames); the flags
-    workspace takes k + 1 entries."""
-    S = k + 1
-    return (3 * S * k + 3 * S * n + 9 * S * npx + 24 * S * nb + S * nops + n + 18 * nf + 6 * nf * S
-            + 15 + 6 * S + 45 + run_size(nb, n, nrod, nops))
+    coordinates, npx points, nb bodies, nops ops, nrod rods, nf body frames, nd >= k columns
+    of drivers and rods: the length of its drod); the flags workspace takes nd + 1 entries."""
+    S = nd + 1
+    return (3 * S * nd + 3 * S * n + 9 * S * npx + 24 * S * nb + S * nops + n + 18 * nf + 6 * nf * S
+            + 15 + 6 * S + 45 + nd + (nd - k) * k + run_size(nb, n, nrod, nops))
 
 
 @register_jitable
-def derivative_size(k, n, npx, nb, nops, nrod, nf):
+def derivative_size(k, n, npx, nb, nops, nrod, nf, nd):
     """Length of the float workspace of :func:`derivative`: that of :func:`equations`, then dy/dt
     and the (k + 1)-square system."""
-    return equations_size(k, n, npx, nb, nops, nrod, nf) + 2 * k + 2 + (k + 1) * (k + 2)
+    return equations_size(k, n, npx, nb, nops, nrod, nf, nd) + 2 * k + 2 + (k + 1) * (k + 2)
 
 
 @register_jitable
@@ -599,9 +632,13 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     """Fill out = [Mr (k*k), Fr (k), KE, PE, damping power, applied power, q (n),
     qdd at the released coordinates' zdd = 0 and the driven ones' accelerations (DF's
     DRIVEN section; Fr holds their inertia) (n), partial rates B^T (k*n), ...]; q continues from the q in out
-    (out's last k + 2 entries are :func:`derivative`'s).
+    (out's last k + nx + 2 entries are :func:`derivative`'s).
     DI, IO, DF, FO: the model's parameters in the sections of aerolink._layout.
-    work: floats, at least :func:`equations_size`; flags: booleans, at least k + 1 (their
+    drod: the rod each driver moves (-1: none), then nx >= 0 entries more (nx = len(drod) - k),
+    each a rod whose axial force is wanted (virtual work: the generalized force along a unit
+    rate of its length at fixed drivers; :func:`derivative` finishes it).  The extra
+    columns do not change the rest of out.
+    work: floats, at least :func:`equations_size`; flags: booleans, at least len(drod) + 1 (their
     contents on entry do not matter; nothing is allocated).
     Returns -1, the op index of a dead centre, or SMALL_WORK."""
     k, n, npx, mt, nf = sizes(DI, IO)
@@ -616,7 +653,7 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     unit = DF[FO[layout.GLOBALS]]
     g = (DF[FO[layout.GLOBALS] + 1], DF[FO[layout.GLOBALS] + 2], DF[FO[layout.GLOBALS] + 3])
     mass = _floats(DF, FO, layout.MASSES)[:, 0]
-    I0 = _floats(DF, FO, layout.INERTIAS).reshape((nf, 3, 3))
+    I0 = _shaped(_floats(DF, FO, layout.INERTIAS), (nf, 3, 3))
     com0 = _floats(DF, FO, layout.COMS)
     spf = _floats(DF, FO, layout.SPRINGS_F)
     tsf = _floats(DF, FO, layout.TORSIONS_F)
@@ -628,54 +665,59 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     dscale = _floats(DF, FO, layout.DRIVER_SCALES)[:, 0]
     buf = _floats(DF, FO, layout.BUSHINGS_F)
 
-    S = k + 1                       # sample 0: the actual rates; sample 1 + j: unit rate of z_j
-    nb, nops, nrod = parent.shape[0], ops.shape[0], L0.shape[1]
-    if work.shape[0] < equations_size(k, n, npx, nb, nops, nrod, nf) or flags.shape[0] < S:
+    nd = drod.shape[0]
+    nx = nd - k
+    S = nd + 1                      # sample 0: the actual rates; sample 1 + j: unit rate of z_j
+    nb, nops, nrod = parent.shape[0], ops.shape[0], L0.shape[1]     # (then of the nx rods' lengths)
+    if work.shape[0] < equations_size(k, n, npx, nb, nops, nrod, nf, nd) or flags.shape[0] < S:
         return SMALL_WORK
-    rw = equations_size(k, n, npx, nb, nops, nrod, nf) - run_size(nb, n, nrod, nops)
+    rw = equations_size(k, n, npx, nb, nops, nrod, nf, nd) - run_size(nb, n, nrod, nops)
     for i in range(rw):             # (run_with clears its own part)
         work[i] = 0.0
     for i in range(S):
         flags[i] = False
-    c = work[0:S * k].reshape((S, k))
-    cd = work[S * k:2 * S * k].reshape((S, k))
-    cdd = work[2 * S * k:3 * S * k].reshape((S, k))
-    o = 3 * S * k
-    q = work[o:o + S * n].reshape((S, n))
-    qd = work[o + S * n:o + 2 * S * n].reshape((S, n))
-    qdd = work[o + 2 * S * n:o + 3 * S * n].reshape((S, n))
+    c = _shaped(work[0:S * nd], (S, nd))
+    cd = _shaped(work[S * nd:2 * S * nd], (S, nd))
+    cdd = _shaped(work[2 * S * nd:3 * S * nd], (S, nd))
+    o = 3 * S * nd
+    q = _shaped(work[o:o + S * n], (S, n))
+    qd = _shaped(work[o + S * n:o + 2 * S * n], (S, n))
+    qdd = _shaped(work[o + 2 * S * n:o + 3 * S * n], (S, n))
     o += 3 * S * n
-    X = work[o:o + 3 * S * npx].reshape((S, npx, 3))
-    V = work[o + 3 * S * npx:o + 6 * S * npx].reshape((S, npx, 3))
-    A = work[o + 6 * S * npx:o + 9 * S * npx].reshape((S, npx, 3))
+    X = _shaped(work[o:o + 3 * S * npx], (S, npx, 3))
+    V = _shaped(work[o + 3 * S * npx:o + 6 * S * npx], (S, npx, 3))
+    A = _shaped(work[o + 6 * S * npx:o + 9 * S * npx], (S, npx, 3))
     o += 9 * S * npx
-    BS = work[o:o + 24 * S * nb].reshape((S, nb, 24))
+    BS = _shaped(work[o:o + 24 * S * nb], (S, nb, 24))
     o += 24 * S * nb
-    ratio = work[o:o + S * nops].reshape((S, nops))
+    ratio = _shaped(work[o:o + S * nops], (S, nops))
     o += S * nops
     q_start = work[o:o + n]
     o += n
-    R = work[o:o + 9 * nf].reshape((nf, 3, 3))
+    R = _shaped(work[o:o + 9 * nf], (nf, 3, 3))
     o += 9 * nf
-    W = work[o:o + 3 * nf * S].reshape((nf, S, 3))
+    W = _shaped(work[o:o + 3 * nf * S], (nf, S, 3))
     o += 3 * nf * S
-    VC = work[o:o + 3 * nf * S].reshape((nf, S, 3))
+    VC = _shaped(work[o:o + 3 * nf * S], (nf, S, 3))
     o += 3 * nf * S
-    AL = work[o:o + 3 * nf].reshape((nf, 3))
-    XC = work[o + 3 * nf:o + 6 * nf].reshape((nf, 3))
-    AC = work[o + 6 * nf:o + 9 * nf].reshape((nf, 3))
+    AL = _shaped(work[o:o + 3 * nf], (nf, 3))
+    XC = _shaped(work[o + 3 * nf:o + 6 * nf], (nf, 3))
+    AC = _shaped(work[o + 6 * nf:o + 9 * nf], (nf, 3))
     o += 9 * nf
-    Ig = work[o:o + 9].reshape((3, 3))
+    Ig = _shaped(work[o:o + 9], (3, 3))
     x6 = work[o + 9:o + 15]
     o += 15
-    xd = work[o:o + 6 * S].reshape((S, 6))
+    xd = _shaped(work[o:o + 6 * S], (S, 6))
     o += 6 * S
-    Ra = work[o:o + 9].reshape((3, 3))
-    Rb = work[o + 9:o + 18].reshape((3, 3))
-    RaT = work[o + 18:o + 27].reshape((3, 3))
-    Rr = work[o + 27:o + 36].reshape((3, 3))
-    Jinv = work[o + 36:o + 45].reshape((3, 3))
+    Ra = _shaped(work[o:o + 9], (3, 3))
+    Rb = _shaped(work[o + 9:o + 18], (3, 3))
+    RaT = _shaped(work[o + 18:o + 27], (3, 3))
+    Rr = _shaped(work[o + 27:o + 36], (3, 3))
+    Jinv = _shaped(work[o + 36:o + 45], (3, 3))
     o += 45
+    Fr = work[o:o + nd]             # the generalized forces (out's Fr: the first k)
+    MX = _shaped(work[o + nd:o + nd + nx * k], (nx, k))      # the rods' rows of the mass matrix
+    o += nd + nx * k
     for s in range(S):
         for j in range(k):
             c[s, j] = z[j]
@@ -690,13 +732,14 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
     for x in range(n):
         q_start[x] = out[qo + x]
     if k == 1:
-        # one sample, at the unit rate (sample 1); sample 0, at the rate zd and acceleration cdd,
-        # follows from it: the rates are linear in zd, the accelerations B cdd + (quadratic in zd)
+        # one sample, at the unit rate (sample 1, then the rods' ones); sample 0, at the rate zd and
+        # acceleration cdd, follows from it: the rates are linear in zd, the accelerations B cdd +
+        # (quadratic in zd)
         sample, op = run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod,
-                              c[1:].reshape((1, 1)), cd[1:].reshape((1, 1)), cdd[1:].reshape((1, 1)), q_start,
-                              q[1:].reshape((1, n)), qd[1:].reshape((1, n)), qdd[1:].reshape((1, n)),
-                              X[1:].reshape((1, npx, 3)), V[1:].reshape((1, npx, 3)), A[1:].reshape((1, npx, 3)),
-                              BS[1:].reshape((1, nb, 24)), ratio[1:].reshape((1, nops)), flags[1:2], work[o:])
+                              _shaped(c[1], (nd, nd)), _shaped(cd[1], (nd, nd)), _shaped(cdd[1], (nd, nd)), q_start,
+                              _shaped(q[1], (nd, n)), _shaped(qd[1], (nd, n)), _shaped(qdd[1], (nd, n)),
+                              _shaped(X[1], (nd, npx, 3)), _shaped(V[1], (nd, npx, 3)), _shaped(A[1], (nd, npx, 3)),
+                              _shaped(BS[1], (nd, nb, 24)), _shaped(ratio[1], (nd, nops)), flags[1:S], work[o:])
         if sample >= 0:
             return op
         r1, r2, a1 = zd[0], zd[0] * zd[0], cdd[0, 0]
@@ -718,8 +761,7 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
                               q_start, q, qd, qdd, X, V, A, BS, ratio, flags, work[o:])
         if sample >= 0:
             return op
-    Mr = out[0:k * k].reshape((k, k))
-    Fr = out[k * k:k * k + k]
+    Mr = _shaped(out[0:k * k], (k, k))
     for i in range(k * k + k + 4):
         out[i] = 0.0
     KE = PE = Pd = Pa = 0.0
@@ -765,13 +807,19 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
         KE += 0.5 * unit * (m * dot(v0, v0) + dot(w, Iw))
         xc = vec(XC, f)
         PE -= unit * m * (g[0] * (xc[0] - com0[f, 0]) + g[1] * (xc[1] - com0[f, 1]) + g[2] * (xc[2] - com0[f, 2]))
-        for j in range(k):
+        for j in range(nd):
             vj = vec(VC[f], 1 + j)
             wj = vec(W[f], 1 + j)
             Fr[j] += unit * (m * dot(g, vj) - m * dot(vj, a0) - dot(wj, rot))
+            if j >= k:
+                continue
             Iwj = mat(Ig, wj)
-            for l in range(k):
-                Mr[l, j] += unit * (m * dot(vec(VC[f], 1 + l), vj) + dot(vec(W[f], 1 + l), Iwj))
+            for l in range(nd):
+                M_lj = unit * (m * dot(vec(VC[f], 1 + l), vj) + dot(vec(W[f], 1 + l), Iwj))
+                if l < k:
+                    Mr[l, j] += M_lj
+                else:
+                    MX[l - k, j] += M_lj
     # springs between points
     for e_ in range(ns):
         p, r = spi[e_, 0], spi[e_, 1]
@@ -783,7 +831,7 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
         T = kk * (L - Lf) + cc * Ld + pre
         PE += 0.5 * kk * (L - Lf) ** 2 + pre * (L - Ldes)
         Pd += cc * Ld * Ld
-        for j in range(k):
+        for j in range(nd):
             Fr[j] -= T * dot(nv, (V[1 + j, p, 0] - V[1 + j, r, 0], V[1 + j, p, 1] - V[1 + j, r, 1],
                                   V[1 + j, p, 2] - V[1 + j, r, 2]))
     # torsion springs on joint coordinates
@@ -795,7 +843,7 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
         tau = -kk * xe - cc * qd[0, jc]
         PE += 0.5 * kk * xe * xe
         Pd += cc * qd[0, jc] ** 2
-        for j in range(k):
+        for j in range(nd):
             Fr[j] += tau * qd[1 + j, jc]
     # hinge moments: a torque sign * H about the hinge axis, on the surface
     for e_ in range(nsf):
@@ -809,24 +857,26 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
         u = (su0[e_, 0], su0[e_, 1], su0[e_, 2])
         if fp >= 0:
             u = mat(R[fp], u)
-        for j in range(k):
+        for j in range(nd):
             P = sg * H * dot(u, vec(W[f], 1 + j))
             Fr[j] += P
-            Pa += P * zd[j]
+            if j < k:
+                Pa += P * zd[j]
     # loads: force at a point, torque on a body, each with its per-input part
     for e_ in range(nl):
         p, f, dr = ldi[e_, 0], ldi[e_, 1], ldi[e_, 2]
         val = z[dr] / dscale[dr] if dr >= 0 else 0.0
         F = (ldf[e_, 0] + val * ldf[e_, 6], ldf[e_, 1] + val * ldf[e_, 7], ldf[e_, 2] + val * ldf[e_, 8])
         T = (ldf[e_, 3] + val * ldf[e_, 9], ldf[e_, 4] + val * ldf[e_, 10], ldf[e_, 5] + val * ldf[e_, 11])
-        for j in range(k):
+        for j in range(nd):
             P = 0.0
             if p >= 0:
                 P += dot(F, vec(V[1 + j], p))
             if f >= 0:
                 P += dot(T, vec(W[f], 1 + j))
             Fr[j] += P
-            Pa += P * zd[j]
+            if j < k:
+                Pa += P * zd[j]
     # bushings: f = K x + C dx/dt on x = (u, theta) of B relative to A, in A's axes
     for e_ in range(nbu):
         ia, ib = bui[e_, 0], bui[e_, 1]
@@ -880,7 +930,7 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
                 f += buf[e_, 3 + 6 * i + l] * x6[l] + buf[e_, 39 + 6 * i + l] * xd[0, l]
                 PE += 0.5 * x6[i] * buf[e_, 3 + 6 * i + l] * x6[l]
                 Pd += xd[0, i] * buf[e_, 39 + 6 * i + l] * xd[0, l]
-            for j in range(k):
+            for j in range(nd):
                 Fr[j] -= f * xd[1 + j, i]
     # driver force laws act on their own independent coordinate
     for j in range(k):
@@ -894,8 +944,11 @@ def equations(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dro
         out[qo + x] = q[0, x]
         out[qo + n + x] = qdd[0, x]
     for j in range(k):
+        out[k * k + j] = Fr[j]
         for x in range(n):
             out[qo + 2 * n + j * n + x] = qd[1 + j, x]
+    for r in range(nx):             # the rods' generalized forces, for derivative
+        out[qo + 2 * n + k * n + k + r] = Fr[k + r]
     return -1
 
 
@@ -935,8 +988,10 @@ def _lu_solve(K, r, m):
 def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod, DI, IO, DF, FO, y, fext, held, out,
                work, flags):
     """dy/dt of y = [z, zd, dissipated, applied] (k + k + 2), out as in equations, then
-    each driver's effort (k), the stop's multiplier and the status: -1, the op of a dead
-    centre, SINGULAR or SMALL_WORK.  held >= 0: the coordinate held at a stop (a Lagrange
+    each driver's effort (k), the axial force of each of the nx rods of drod's extra entries
+    (tension positive: the generalized force along its length's unit rate at fixed drivers,
+    less its part of the motion's inertia and of a held stop's force), the stop's multiplier
+    and the status: -1, the op of a dead centre, SINGULAR or SMALL_WORK.  held >= 0: the coordinate held at a stop (a Lagrange
     multiplier keeps its rate zero; the multiplier, the stop's generalized force along that
     coordinate, is out[-2]).  A driver marked in the DRIVEN section moves at its rate in y
     with the acceleration that section gives; the others (released) follow the equations
@@ -947,11 +1002,11 @@ def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dr
     view of work (valid until the next call); nothing is allocated."""
     k, n, npx, _, nf = sizes(DI, IO)
     last = out.shape[0] - 1
-    nb, nops, nrod = parent.shape[0], ops.shape[0], L0.shape[1]
-    if work.shape[0] < derivative_size(k, n, npx, nb, nops, nrod, nf):
+    nb, nops, nrod, nd = parent.shape[0], ops.shape[0], L0.shape[1], drod.shape[0]
+    if work.shape[0] < derivative_size(k, n, npx, nb, nops, nrod, nf, nd):
         out[last] = SMALL_WORK
         return work[0:0]
-    o = equations_size(k, n, npx, nb, nops, nrod, nf)
+    o = equations_size(k, n, npx, nb, nops, nrod, nf, nd)
     yd = work[o:o + 2 * k + 2]
     o += 2 * k + 2
     for i in range(2 * k + 2):
@@ -971,7 +1026,7 @@ def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dr
         if driven[i] == 0.0:
             kf += 1
     m = kf + 1 if held >= 0 else kf
-    K = work[o:o + m * m].reshape((m, m))
+    K = _shaped(work[o:o + m * m], (m, m))
     x = work[o + (k + 1) * (k + 1):o + (k + 1) * (k + 1) + m]
     for i in range(m):
         x[i] = 0.0
@@ -1016,6 +1071,17 @@ def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dr
             if driven[j] == 0.0:
                 e += out[i * k + j] * yd[k + j]
         out[eo + i] = e
+    # the rods' forces: equations left each one's generalized force in out, its mass-matrix row
+    # MX and its sample's partial rates qd in work (the offsets of equations' layout)
+    S = nd + 1
+    mx = equations_size(k, n, npx, nb, nops, nrod, nf, nd) - run_size(nb, n, nrod, nops) - (nd - k) * k
+    qd0 = 3 * S * nd + S * n
+    for r in range(nd - k):
+        e = -out[eo + k + r] + (lam * work[qd0 + (1 + k + r) * n + held] if held >= 0 else 0.0)
+        for j in range(k):
+            if driven[j] == 0.0:
+                e += work[mx + r * k + j] * yd[k + j]
+        out[eo + k + r] = -e                 # the rod holds its length with -e: tension positive
     yd[2 * k] = out[k * k + k + 2]
     yd[2 * k + 1] = out[k * k + k + 3]
     return yd

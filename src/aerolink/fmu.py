@@ -11,7 +11,8 @@
   outputs ``q:<coordinate>``, ``qd:<coordinate>`` (model units),
   ``deflection:<surface>`` (the model's angle unit), ``effort:<driver>`` for each
   driver moved by position (the effort that motion takes; a released driver's effort
-  is its input), ``energy.kinetic``, ``energy.potential``, ``energy.dissipated`` and
+  is its input), ``force:<rod>`` (each rod's axial force, tension positive, model
+  units; a driven rod's is its driver's effort), ``energy.kinetic``, ``energy.potential``, ``energy.dissipated`` and
   ``energy.applied`` (the names of :class:`aerolink.realtime.RealTime`);
 - ``sources/``: the C port of the closed-form kinematics, the reduced equations of
   motion and the fixed step (``fmu_c/`` beside this module), the FMI 2.0 interface,
@@ -55,7 +56,7 @@ SOURCES = Path(__file__).with_name("fmu_c")
 """The C sources every FMU ships (the generated aerolink_layout.h and model_data.c join them)."""
 FLAGS = ("-O2", "-fPIC", "-shared", "-std=c11", "-Wall")
 ENERGIES = ("kinetic", "potential", "dissipated", "applied")
-VR_DT, VR_EFFORT, VR_SCALE, VR_Q, VR_QD, VR_DEFLECTION, VR_ENERGY, VR_POSITION, VR_EFFORT_OUT = range(9)
+VR_DT, VR_EFFORT, VR_SCALE, VR_Q, VR_QD, VR_DEFLECTION, VR_ENERGY, VR_POSITION, VR_EFFORT_OUT, VR_FORCE = range(10)
 """The kinds of variable, numbered as aerolink_model.h's enum."""
 
 
@@ -189,6 +190,8 @@ class _Export:
         outs += [(f"effort:{d}", "output", VR_EFFORT_OUT, j, 1.0, None,
                   f"effort the position input of driver {d} takes: a {'torque' if cm.driver_angle[j] else 'force'}, "
                   "model units") for j, d in released if d in positions]
+        outs += [(f"force:{r}", "output", VR_FORCE, i, 1.0, None,
+                  f"axial force of rod {r}, tension positive, the model force unit") for i, r in enumerate(self.c.rods)]
         outs += [(f"energy.{n}", "output", VR_ENERGY, i, 1.0, None,
                   f"{n} energy{' (accumulated)' if i > 1 else ''}, force x length") for i, n in enumerate(ENERGIES)]
         self.variables = [("dt", "parameter", VR_DT, 0, 1.0, dt, "the fixed step, s")]
@@ -245,12 +248,15 @@ class _Export:
                   ("double", "stop_stick", self.stop_stick),
                   ("int64_t", "middles", self.middles), ("double", "y0", self.y0), ("double", "q0", self.q0)]
         parts += [_array(t, f"m_{n}", np.asarray(a)) for t, n, a in arrays]    # (m_: y0 is also <math.h>'s)
-        parts.append("const al_model AL_MODEL = {\n"
-                     f"    {ops.shape[0]}, {parent.shape[0]}, {pbody.shape[0]}, {L0.shape[1]}, {drod.shape[0]},\n"
-                     "    m_ops, m_sign, m_parent, m_joint, m_origin, m_axis, m_skew2, m_pbody, m_pat, m_L0, m_drod,\n"
-                     f"    m_DI, m_IO, m_FO, m_DF, {c.DF.shape[0]},\n"
-                     f"    {len(st)}, m_stop_j, m_stop_bound, m_stop_side, m_stop_e, m_stop_stick,\n"
-                     f"    {len(self.middles)}, m_middles, {_c_float(self.switch)}, m_y0, m_q0}};\n")
+        drod_rods = c.rod_buffers[0][-1]          # the drivers' rods, then each rod of c.rods
+        parts.append(_array("int64_t", "m_drod_rods", drod_rods))
+        for name, nd, dr in (("AL_MODEL", drod.shape[0], "m_drod"), ("AL_MODEL_RODS", drod_rods.shape[0], "m_drod_rods")):
+            parts.append(f"const al_model {name} = {{\n"
+                         f"    {ops.shape[0]}, {parent.shape[0]}, {pbody.shape[0]}, {L0.shape[1]}, {nd},\n"
+                         f"    m_ops, m_sign, m_parent, m_joint, m_origin, m_axis, m_skew2, m_pbody, m_pat, m_L0, {dr},\n"
+                         f"    m_DI, m_IO, m_FO, m_DF, {c.DF.shape[0]},\n"
+                         f"    {len(st)}, m_stop_j, m_stop_bound, m_stop_side, m_stop_e, m_stop_stick,\n"
+                         f"    {len(self.middles)}, m_middles, {_c_float(self.switch)}, m_y0, m_q0}};\n")
         v = self.variables
         parts += [f'const char AL_GUID[] = "{guid}";', f"const double AL_DT = {_c_float(self.dt)};",
                   f"const int AL_NVR = {len(v)};",

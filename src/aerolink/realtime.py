@@ -338,7 +338,9 @@ class RealTime:
     not count the work of position inputs.
     Outputs (:meth:`output`, names in :attr:`outputs`, model units): ``q:<coordinate>``,
     ``qd:<coordinate>``, ``deflection:<surface>``, ``effort:<driver>`` (what it applies:
-    its input and force law, or for a driver moved by position what its motion takes)
+    its input and force law, or for a driver moved by position what its motion takes),
+    ``force:<rod>`` (each rod's axial force, tension positive, by virtual work along its
+    length at the state and its accelerations; a driven rod's is its driver's effort)
     and ``energy.kinetic``, ``energy.potential``, ``energy.dissipated`` (dampers and stop
     impacts, accumulated), ``energy.applied`` (work of hinge moments, loads and efforts,
     accumulated).  The step is that of the module docstring.
@@ -418,6 +420,7 @@ class RealTime:
         self._fx = np.zeros((3, k))              # the efforts at a step's start, middle and end
         self.outputs = ([f"q:{c_}" for c_ in cm.coordinates] + [f"qd:{c_}" for c_ in cm.coordinates]
                         + [f"deflection:{s}" for s in self._surfaces] + [f"effort:{d}" for d in self._drivers]
+                        + [f"force:{r}" for r in c.rods]
                         + ["energy.kinetic", "energy.potential", "energy.dissipated", "energy.applied"])
         """The output names, in order."""
         self.reset()
@@ -527,7 +530,7 @@ class RealTime:
         N = total // every
         m = 2 * self.k + 2
         Y, OUT, YD = np.zeros((N + 1, m)), np.zeros((N + 1, self._c.out.shape[0])), np.zeros((N + 1, m + 1))
-        Y[0], OUT[0], YD[0] = self.y, self._c.out, self._rates()
+        Y[0], (YD[0], OUT[0]) = self.y, self._rates()
         scaled = [s for s, idx in self._surfaces.items() if not np.array_equal(self._DF[idx], self._base[idx])]
         times = self.time + self.dt * every * np.arange(N + 1)
         if not self._laws:
@@ -540,23 +543,24 @@ class RealTime:
                 r = (i + 1) // every
                 self._call(1, 1 if last else 0, Y[r:r + 1] if last else self._noY,
                            OUT[r:r + 1] if last else self._noOUT, YD[r:r + 1] if last else self._noYD)
-        return RealTimeResult(times, self._values(Y, OUT, times),
+        return RealTimeResult(times, self._values(Y, OUT, YD, times),
                               functools.partial(self._loads, times, Y, OUT, YD, scaled))
 
-    def _rates(self) -> np.ndarray:
-        """dy/dt at the current state, at the efforts and driven accelerations of its evaluation,
-        and the coordinate a stop holds (-1: none; the kernels' buffers are left as they were)."""
+    def _rates(self) -> tuple[np.ndarray, np.ndarray]:
+        """(dy/dt and the coordinate a stop holds (-1: none), the kernel's out) at the current
+        state, at the efforts now (the inputs as set) and the driven accelerations of its
+        evaluation (the kernels' buffers are left as they were)."""
         hj = self._stop_j[self._held[0]] if self._held[0] >= 0 else -1
-        if self._memo[0] == 1:                  # the last step's final evaluation
-            return np.append(self._stages[0], hj)
-        c = self._c
-        kept = c.out.copy()
         fext = self._input + (self.dyn.force_laws(self.time) if self._laws else 0.0)
+        c = self._c
+        if self._memo[0] == 1 and np.array_equal(fext, self._kfx):     # the last step's final evaluation
+            return np.append(self._stages[0], hj), c.out.copy()
+        kept = c.out.copy()
         yd = derivative(*c.kernel_args, c.DI, c.IO, self._DF, c.FO, self.y.copy(), np.asarray(fext, dtype=float),
                         hj, c.out, c.work, c.flags)
-        yd = np.append(yd, hj)
+        yd, out = np.append(yd, hj), c.out.copy()
         c.out[:] = kept
-        return yd
+        return yd, out
 
     def _loads(self, times, Y, OUT, YD, scaled) -> LoadsResult:
         """The loads of a run's samples (see RealTimeResult.loads)."""
@@ -577,6 +581,21 @@ class RealTime:
         kres = KinematicsResult("time", times, cm.coordinates, cm.is_angle, Q * conv, Qd * conv, Qdd * conv,
                                 cm.point_names, X, V, A, np.zeros(len(times)), self.dyn.model.units.model_dump())
         return _loads(self.dyn, kres, Z / cm.driver_scale, stops)
+
+    def _rod_forces(self, Y, OUT, YD, times) -> np.ndarray:
+        """(N, rods) the rods' axial forces at states Y with their evaluations OUT and rates YD:
+        each an evaluation of its own, at its efforts, driven accelerations and held stop."""
+        c, k, n = self._c, self.k, self.n
+        qo = k * k + k + 4
+        DF = self._DF.copy()
+        acc = slice(c.FO[layout.DRIVEN] + 1, c.FO[layout.DRIVEN + 1], _DRIVEN_W)
+        on = self._driven == 1
+        F = np.empty((len(Y), len(c.rods)))
+        for i in range(len(Y)):
+            fext = self._input + self.dyn.force_laws(times[i]) if self._laws else self._input
+            DF[acc] = np.where(on, YD[i, k:2 * k], 0.0)
+            F[i] = c.rod_forces(Y[i], fext, int(YD[i, 2 * k + 2]), DF, OUT[i, qo:qo + n])
+        return F
 
     def _efforts(self) -> None:
         """The efforts of the next step (the inputs plus the force laws) at its start, middle
@@ -623,11 +642,13 @@ class RealTime:
         """One output at the current state (model units; names in :attr:`outputs`)."""
         if name not in self.outputs:
             raise ModelError(f"outputs.{name}", f"unknown output (expected one of {', '.join(self.outputs)})")
-        v = self._values(self.y[None], self._c.out[None], np.array([self.time]), name)
+        yd, out = self._rates() if name.startswith("force:") else (None, self._c.out)
+        v = self._values(self.y[None], out[None], None if yd is None else yd[None], np.array([self.time]), name)
         return float(v[name][0])
 
-    def _values(self, Y, OUT, times, only=None) -> dict:
-        """The outputs {name: (N,)} of states Y (N, 2k + 2) with their evaluations OUT (N, len(out))."""
+    def _values(self, Y, OUT, YD, times, only=None) -> dict:
+        """The outputs {name: (N,)} of states Y (N, 2k + 2) with their evaluations OUT (N, len(out))
+        and rates YD (N, 2k + 3; :meth:`_rates`; needed for the rods' forces only)."""
         k, n, cm = self.k, self.n, self.dyn.cm
         qo = k * k + k + 4
         N = len(Y)
@@ -657,6 +678,10 @@ class RealTime:
                 else:                            # what it applies: the input held, and its force law
                     out[f"effort:{d}"] = (np.full(N, self._input[i]) if not self._laws else
                                           np.array([self._input[i] + self.dyn.force_laws(t)[i] for t in times]))
+        rods = self._c.rods
+        if any(want(f"force:{r}") for r in rods):
+            F = self._rod_forces(Y, OUT, YD, times)
+            out |= {f"force:{r}": F[:, i] for i, r in enumerate(rods) if want(f"force:{r}")}
         energy = {"energy.kinetic": OUT[:, k * k + k], "energy.potential": OUT[:, k * k + k + 1],
                   "energy.dissipated": Y[:, 2 * k], "energy.applied": Y[:, 2 * k + 1]}
         out |= {key: v.copy() for key, v in energy.items() if want(key)}

@@ -145,8 +145,13 @@ class Compiled:
         self.efforts = self.out[o + 4 + 2 * n + k * n:o + 4 + 2 * n + k * n + k]
         self._fn, self._derivative, size = _compiled()
         ops, parent, L0 = self.kernel_args[0], self.kernel_args[2], self.kernel_args[9]
-        self.work = np.zeros(size(k, n, npt, parent.shape[0], ops.shape[0], L0.shape[1], len(fb)))
+        self._size = functools.partial(size, k, n, npt, parent.shape[0], ops.shape[0], L0.shape[1], len(fb))
+        self.work = np.zeros(self._size(k))
         self.flags = np.zeros(k + 1, dtype=bool)
+        driven = set(int(r) for r in cm.driver_rod if r >= 0)
+        self.rods = tuple(name for r, name in enumerate(cm.rod_names) if r not in driven)
+        """The rods whose axial force :meth:`rod_forces` gives (a driven rod's is its driver's effort)."""
+        self._rod_index = np.array([r for r in range(len(cm.rod_names)) if r not in driven], dtype=np.int64)
 
     @property
     def energies(self):
@@ -168,6 +173,35 @@ class Compiled:
         if self.status == SINGULAR:
             raise SolveError("the reduced mass matrix is singular: a released coordinate moves no mass")
         return yd
+
+    @functools.cached_property
+    def rod_buffers(self) -> tuple:
+        """(kernel_args, out, work, flags) of a derivative that also gives the axial force of
+        each rod of :attr:`rods` (in out after the efforts; see aerolink._kernels.derivative),
+        apart from the buffers of the equations above."""
+        k, nx = self.k, len(self.rods)
+        args = self.kernel_args[:-1] + (np.concatenate([self.kernel_args[-1], self._rod_index]),)
+        return (args, np.zeros(self.out.shape[0] + nx), np.zeros(self._size(k + nx)),
+                np.zeros(k + nx + 1, dtype=bool))
+
+    def rod_forces(self, y, fext, held: int = -1, DF=None, q=None) -> np.ndarray:
+        """The axial force (tension positive, the model's force unit) of each rod of
+        :attr:`rods` at the state y, with the efforts fext and the stop holding `held` as in
+        :meth:`derivative` (DF: packed floats other than the model's, e.g. with position inputs'
+        accelerations); the kinematics continues from q (n,: the configuration at y or near it;
+        default the last call's q, which it leaves as it was)."""
+        args, out, work, flags = self.rod_buffers
+        k, n = self.k, self.n
+        qo = k * k + k + 4
+        out[qo:qo + n] = self.out[qo:qo + n] if q is None else q
+        self._derivative(*args, self.DI, self.IO, self.DF if DF is None else DF, self.FO,
+                         np.asarray(y, dtype=float), np.asarray(fext, dtype=float), held, out, work, flags)
+        if out[-1] == SINGULAR:
+            raise SolveError("the reduced mass matrix is singular: a released coordinate moves no mass")
+        if out[-1] != -1:
+            raise SolveError("the rods' forces are not found at a dead centre of the linkage")
+        eo = qo + 2 * n + k * n + k
+        return out[eo:eo + len(self.rods)].copy()
 
     @property
     def status(self) -> int:

@@ -29,6 +29,7 @@ struct al_work {
     double *R, *t, *w, *v0, *al, *a0, *qprev, *L, *Ld, *Ldd, *abp;
     /* equations */
     double *c, *cd, *cdd, *q, *qd, *qdd, *X, *V, *A, *BS, *Rf, *W, *AL, *XC, *VC, *AC, *xd;
+    double *Fg, *MX;   /* the generalized forces (k drivers, then the rods of drod's extra entries) and the rods' rows of Mr */
     /* derivative and the step */
     double *K, *r, *yt, *k1, *k2, *k3, *k4, *ynew, *qsave, *qkeep, *wv, *Bj;
     double *dkeep;   /* the driven coordinates' rate, start, second and acceleration at a step's start */
@@ -40,7 +41,7 @@ int64_t al_k(const al_model *m) { return m->DI[m->IO[AL_SIZES]]; }
 int64_t al_n(const al_model *m) { return m->DI[m->IO[AL_SIZES] + 1]; }
 int64_t al_out_size(const al_model *m) {
     int64_t k = al_k(m), n = al_n(m);
-    return k * k + k + 4 + 2 * n + k * n + k + 2;
+    return k * k + k + 4 + 2 * n + k * n + k + (m->nd - k) + 2;
 }
 
 /* rows of integer section s (width given) */
@@ -51,7 +52,7 @@ static int64_t rows_i(const al_model *m, int s, int64_t width) {
 al_work *al_work_new(const al_model *m) {
     al_work *w = calloc(1, sizeof(al_work));
     if (!w) return NULL;
-    int64_t k = al_k(m), n = al_n(m), S = k + 1, nb = m->nb, npt = m->npt;
+    int64_t k = al_k(m), n = al_n(m), nd = m->nd, S = nd + 1, nb = m->nb, npt = m->npt;
     int64_t nf = rows_i(m, AL_FRAMES, 1);
     w->k = k; w->n = n; w->S = S;
     w->R = zalloc((nb + 1) * 9, sizeof(double));
@@ -65,9 +66,11 @@ al_work *al_work_new(const al_model *m) {
     w->Ld = zalloc(m->nrod, sizeof(double));
     w->Ldd = zalloc(m->nrod, sizeof(double));
     w->abp = zalloc(m->nops * 2, sizeof(double));
-    w->c = zalloc(S * k, sizeof(double));
-    w->cd = zalloc(S * k, sizeof(double));
-    w->cdd = zalloc(S * k, sizeof(double));
+    w->c = zalloc(S * nd, sizeof(double));
+    w->cd = zalloc(S * nd, sizeof(double));
+    w->cdd = zalloc(S * nd, sizeof(double));
+    w->Fg = zalloc(nd, sizeof(double));
+    w->MX = zalloc((nd - k) * k, sizeof(double));
     w->q = zalloc(S * n, sizeof(double));
     w->qd = zalloc(S * n, sizeof(double));
     w->qdd = zalloc(S * n, sizeof(double));
@@ -98,7 +101,7 @@ al_work *al_work_new(const al_model *m) {
     void *all[] = {w->R, w->t, w->w, w->v0, w->al, w->a0, w->qprev, w->L, w->Ld, w->Ldd, w->abp, w->c, w->cd,
                    w->cdd, w->q, w->qd, w->qdd, w->X, w->V, w->A, w->BS, w->Rf, w->W, w->AL, w->XC, w->VC,
                    w->AC, w->xd, w->K, w->r, w->yt, w->k1, w->k2, w->k3, w->k4, w->ynew,
-                   w->qsave, w->qkeep, w->wv, w->Bj, w->dkeep};
+                   w->qsave, w->qkeep, w->wv, w->Bj, w->dkeep, w->Fg, w->MX};
     for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++)
         if (!all[i]) { al_work_free(w); return NULL; }
     return w;
@@ -109,7 +112,7 @@ void al_work_free(al_work *w) {
     void *all[] = {w->R, w->t, w->w, w->v0, w->al, w->a0, w->qprev, w->L, w->Ld, w->Ldd, w->abp, w->c, w->cd,
                    w->cdd, w->q, w->qd, w->qdd, w->X, w->V, w->A, w->BS, w->Rf, w->W, w->AL, w->XC, w->VC,
                    w->AC, w->xd, w->K, w->r, w->yt, w->k1, w->k2, w->k3, w->k4, w->ynew,
-                   w->qsave, w->qkeep, w->wv, w->Bj, w->dkeep};
+                   w->qsave, w->qkeep, w->wv, w->Bj, w->dkeep, w->Fg, w->MX};
     for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); i++) free(all[i]);
     free(w);
 }
@@ -527,14 +530,16 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
     const double *su0 = SEC_F(AL_SURFACE_AXES), *stx = SEC_F(AL_TABLE_X), *sty = SEC_F(AL_TABLE_Y);
     const double *ldf = SEC_F(AL_LOADS_F), *dscale = SEC_F(AL_DRIVER_SCALES), *buf = SEC_F(AL_BUSHINGS_F);
     (void)npx;
-    const int64_t S = k + 1, nb = m->nb, npt = m->npt;
+    /* samples: 0 the actual rates, 1 + j a unit rate of z_j, then of each extra rod's length */
+    const int64_t nd = m->nd, nx = nd - k, S = nd + 1, nb = m->nb, npt = m->npt;
     double *c = wk->c, *cd = wk->cd, *cdd = wk->cdd, *q = wk->q, *qd = wk->qd, *qdd = wk->qdd;
     double *X = wk->X, *V = wk->V, *A = wk->A, *BS = wk->BS;
-    memset(cd, 0, S * k * sizeof(double));
-    memset(cdd, 0, S * k * sizeof(double));
+    memset(c, 0, S * nd * sizeof(double));
+    memset(cd, 0, S * nd * sizeof(double));
+    memset(cdd, 0, S * nd * sizeof(double));
     for (int64_t s = 0; s < S; s++) {
-        for (int64_t j = 0; j < k; j++) c[s * k + j] = z[j];
-        if (s > 0) cd[s * k + s - 1] = 1.0;
+        for (int64_t j = 0; j < k; j++) c[s * nd + j] = z[j];
+        if (s > 0) cd[s * nd + s - 1] = 1.0;
     }
     const double *driven = SEC_F(AL_DRIVEN);
     for (int64_t j = 0; j < k; j++) {
@@ -553,8 +558,10 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
     for (int64_t x = 0; x < n; x++) q_start[x] = out[qo + x];
     int64_t op = run(m, wk, S, c, cd, cdd, q_start, q, qd, qdd, X, V, A, BS);
     if (op >= 0) return op;
-    double *Mr = out, *Fr = out + k * k;
+    double *Mr = out, *Fr = wk->Fg, *MX = wk->MX;
     for (int64_t i = 0; i < k * k + k + 4; i++) out[i] = 0.0;
+    for (int64_t i = 0; i < nd; i++) Fr[i] = 0.0;
+    for (int64_t i = 0; i < nx * k; i++) MX[i] = 0.0;
     double KE = 0.0, PE = 0.0, Pd = 0.0, Pa = 0.0;
     double *R = wk->Rf, *W = wk->W, *AL = wk->AL, *XC = wk->XC, *VC = wk->VC, *AC = wk->AC;
 #define BSV(s, b, i) BS[((s) * nb + (b)) * 24 + (i)]
@@ -602,13 +609,17 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
         const double *a0 = AC + f * 3, *v0 = VC + (f * S) * 3, *xc = XC + f * 3;
         KE += 0.5 * unit * (ms * dot(v0, v0) + dot(ww, Iw));
         PE -= unit * ms * (g[0] * (xc[0] - com0[f * 3]) + g[1] * (xc[1] - com0[f * 3 + 1]) + g[2] * (xc[2] - com0[f * 3 + 2]));
-        for (int64_t j = 0; j < k; j++) {
+        for (int64_t j = 0; j < nd; j++) {
             const double *vj = VC + (f * S + 1 + j) * 3, *wj = W + (f * S + 1 + j) * 3;
             double Iwj[3];
             Fr[j] += unit * (ms * dot(g, vj) - ms * dot(vj, a0) - dot(wj, rt));
+            if (j >= k) continue;
             mat(Ig, wj, Iwj);
-            for (int64_t l = 0; l < k; l++)
-                Mr[l * k + j] += unit * (ms * dot(VC + (f * S + 1 + l) * 3, vj) + dot(W + (f * S + 1 + l) * 3, Iwj));
+            for (int64_t l = 0; l < nd; l++) {
+                double Mlj = unit * (ms * dot(VC + (f * S + 1 + l) * 3, vj) + dot(W + (f * S + 1 + l) * 3, Iwj));
+                if (l < k) Mr[l * k + j] += Mlj;
+                else MX[(l - k) * k + j] += Mlj;
+            }
         }
     }
 #define PT(arr, s, p) ((arr) + ((s) * npt + (p)) * 3)
@@ -625,7 +636,7 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
         double T = kk * (Ls - Lf) + cc * Lsd + pre;
         PE += 0.5 * kk * ((Ls - Lf) * (Ls - Lf)) + pre * (Ls - Ldes);
         Pd += cc * Lsd * Lsd;
-        for (int64_t j = 0; j < k; j++) {
+        for (int64_t j = 0; j < nd; j++) {
             const double *Vpj = PT(V, 1 + j, p), *Vrj = PT(V, 1 + j, r);
             double dj[3] = {Vpj[0] - Vrj[0], Vpj[1] - Vrj[1], Vpj[2] - Vrj[2]};
             Fr[j] -= T * dot(nv, dj);
@@ -640,7 +651,7 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
         double tau = -kk * xe - cc * qd[jc];
         PE += 0.5 * kk * xe * xe;
         Pd += cc * (qd[jc] * qd[jc]);
-        for (int64_t j = 0; j < k; j++) Fr[j] += tau * qd[(1 + j) * n + jc];
+        for (int64_t j = 0; j < nd; j++) Fr[j] += tau * qd[(1 + j) * n + jc];
     }
     /* hinge moments: a torque sign * H about the hinge axis, on the surface */
     for (int64_t e = 0; e < nsf; e++) {
@@ -654,10 +665,10 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
             mat(R + fp * 9, u, uu);
             u[0] = uu[0]; u[1] = uu[1]; u[2] = uu[2];
         }
-        for (int64_t j = 0; j < k; j++) {
+        for (int64_t j = 0; j < nd; j++) {
             double P = sg * H * dot(u, W + (f * S + 1 + j) * 3);
             Fr[j] += P;
-            Pa += P * zd[j];
+            if (j < k) Pa += P * zd[j];
         }
     }
     /* loads: force at a point, torque on a body, each with its per-input part */
@@ -667,12 +678,12 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
         double val = dr >= 0 ? z[dr] / dscale[dr] : 0.0;
         double F[3] = {lf[0] + val * lf[6], lf[1] + val * lf[7], lf[2] + val * lf[8]};
         double T[3] = {lf[3] + val * lf[9], lf[4] + val * lf[10], lf[5] + val * lf[11]};
-        for (int64_t j = 0; j < k; j++) {
+        for (int64_t j = 0; j < nd; j++) {
             double P = 0.0;
             if (p >= 0) P += dot(F, PT(V, 1 + j, p));
             if (f >= 0) P += dot(T, W + (f * S + 1 + j) * 3);
             Fr[j] += P;
-            Pa += P * zd[j];
+            if (j < k) Pa += P * zd[j];
         }
     }
     /* bushings: f = K x + C dx/dt on x = (u, theta) of B relative to A, in A's axes */
@@ -736,7 +747,7 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
                 PE += 0.5 * x6[i] * bf[3 + 6 * i + l] * x6[l];
                 Pd += xd[i] * bf[39 + 6 * i + l] * xd[l];
             }
-            for (int64_t j = 0; j < k; j++) Fr[j] -= f * xd[(1 + j) * 6 + i];
+            for (int64_t j = 0; j < nd; j++) Fr[j] -= f * xd[(1 + j) * 6 + i];
         }
     }
     /* driver force laws act on their own independent coordinate */
@@ -752,8 +763,11 @@ int64_t al_equations(const al_model *m, al_work *wk, const double *DF, const dou
         out[qo + x] = q[x];
         out[qo + n + x] = qdd[x];
     }
-    for (int64_t j = 0; j < k; j++)
+    for (int64_t j = 0; j < k; j++) {
+        out[k * k + j] = Fr[j];
         for (int64_t x = 0; x < n; x++) out[qo + 2 * n + j * n + x] = qd[(1 + j) * n + x];
+    }
+    for (int64_t r = 0; r < nx; r++) out[qo + 2 * n + k * n + k + r] = Fr[k + r];  /* for al_derivative */
     return -1;
 #undef BSV
 #undef PT
@@ -837,6 +851,12 @@ int64_t al_derivative(const al_model *m, al_work *wk, const double *DF, const do
         for (int64_t j = 0; j < k; j++)
             if (driven[2 * j] == 0.0) e += out[i * k + j] * yd[k + j];
         out[eo + i] = e;
+    }
+    for (int64_t rr = 0; rr < m->nd - k; rr++) {       /* the extra rods' axial forces, tension positive */
+        double e = -out[eo + k + rr] + (held >= 0 ? lam * wk->qd[(1 + k + rr) * n + held] : 0.0);
+        for (int64_t j = 0; j < k; j++)
+            if (driven[2 * j] == 0.0) e += wk->MX[rr * k + j] * yd[k + j];
+        out[eo + k + rr] = -e;
     }
     yd[2 * k] = out[k * k + k + 2];
     yd[2 * k + 1] = out[k * k + k + 3];

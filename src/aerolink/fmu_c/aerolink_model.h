@@ -15,10 +15,14 @@ enum {
     AL_VR_DEFLECTION,  /* output: surface INDEX's deflection, the model's angle unit */
     AL_VR_ENERGY,      /* output: 0 kinetic, 1 potential, 2 dissipated, 3 applied */
     AL_VR_POSITION,    /* input: driver INDEX's position, model units (FACTOR: kernel units per) */
-    AL_VR_EFFORT_OUT   /* output: the effort driver INDEX's position input takes */
+    AL_VR_EFFORT_OUT,  /* output: the effort driver INDEX's position input takes */
+    AL_VR_FORCE        /* output: the axial force of AL_MODEL_RODS's extra rod INDEX, tension positive */
 };
 
 extern const al_model AL_MODEL;
+/* AL_MODEL with one drod entry more per rod whose force is an output (its rod), for the
+ * evaluation of those forces only */
+extern const al_model AL_MODEL_RODS;
 extern const char AL_GUID[];
 extern const double AL_DT;
 extern const int AL_NVR;

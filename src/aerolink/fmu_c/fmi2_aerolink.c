@@ -16,7 +16,8 @@
 
 enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED, FAILED };
 
-_Static_assert(AL_VR_POSITION == 7 && AL_VR_EFFORT_OUT == 8, "aerolink.fmu numbers the variable kinds 0 to 8");
+_Static_assert(AL_VR_POSITION == 7 && AL_VR_EFFORT_OUT == 8 && AL_VR_FORCE == 9,
+               "aerolink.fmu numbers the variable kinds 0 to 9");
 
 static int is_input(int kind) { return kind == AL_VR_EFFORT || kind == AL_VR_SCALE || kind == AL_VR_POSITION; }
 
@@ -24,11 +25,13 @@ typedef struct {
     fmi2CallbackLogger logger;
     fmi2ComponentEnvironment env;
     char *name;
-    int logging, phase, fresh;
+    int logging, phase, fresh, fresh_rods;   /* out of the current state; outx of it and the inputs */
     const al_model *m;
     al_work *w;
     int64_t k, n, nout;
     double *out, *y, *yd, *fext, *scale, *DF, *ybak, *qbak;
+    al_work *wx;           /* the rods' forces: AL_MODEL_RODS's evaluation (NULL where no rod is an output) */
+    double *outx, *ydx;
     double *position;      /* the position inputs as set (model units) */
     double *target, *start, *second;   /* al_step's: kernel units, per driver */
     double *dbak;          /* start, second and DF's driven accelerations at a communication point */
@@ -69,7 +72,7 @@ static void apply_scale(Instance *c, int64_t e) {
         int64_t p = m->FO[AL_TABLE_Y] + e * mt + i;
         c->DF[p] = m->DF[p] * c->scale[e];
     }
-    c->fresh = 0;
+    c->fresh = c->fresh_rods = 0;
 }
 
 static void restart(Instance *c) {
@@ -101,7 +104,7 @@ static void restart(Instance *c) {
     c->t0 = 0.0;
     c->steps = 0;
     c->held = -1;
-    c->fresh = 0;
+    c->fresh = c->fresh_rods = 0;
 }
 
 /* why a step or an evaluation failed, into the log */
@@ -134,6 +137,23 @@ static fmi2Status evaluate(Instance *c) {
         return fmi2Error;
     }
     c->fresh = 1;
+    return fmi2OK;
+}
+
+/* the rods' forces at the current state and inputs: an evaluation of its own, with each
+ * rod's unit length rate as one sample more, from the outputs' configuration on */
+static fmi2Status evaluate_rods(Instance *c) {
+    if (c->fresh_rods) return fmi2OK;
+    if (evaluate(c) != fmi2OK) return fmi2Error;
+    int64_t qo = c->k * c->k + c->k + 4;
+    for (int64_t i = 0; i < c->n; i++) c->outx[qo + i] = c->out[qo + i];
+    int64_t st = al_derivative(&AL_MODEL_RODS, c->wx, c->DF, c->y, c->fext,
+                               c->held >= 0 ? c->m->stop_j[c->held] : -1, c->outx, c->ydx);
+    if (st != -1) {
+        failure(c, st, c->t0 + c->steps * c->dt);
+        return fmi2Error;
+    }
+    c->fresh_rods = 1;
     return fmi2OK;
 }
 
@@ -185,8 +205,16 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     c->start = calloc(c->k + 1, sizeof(double));
     c->second = calloc(c->k + 1, sizeof(double));
     c->dbak = calloc(3 * c->k + 1, sizeof(double));
+    int rods = 0;
+    for (int v = 0; v < AL_NVR; v++) rods |= AL_VR_KIND[v] == AL_VR_FORCE;
+    if (rods) {
+        c->wx = al_work_new(&AL_MODEL_RODS);
+        c->outx = calloc(al_out_size(&AL_MODEL_RODS) + 1, sizeof(double));
+        c->ydx = calloc(2 * c->k + 3, sizeof(double));
+    }
     if (!c->name || !c->w || !c->out || !c->y || !c->yd || !c->ybak || !c->fext || !c->scale || !c->DF || !c->qbak
-        || !c->position || !c->target || !c->start || !c->second || !c->dbak) {
+        || !c->position || !c->target || !c->start || !c->second || !c->dbak
+        || (rods && (!c->wx || !c->outx || !c->ydx))) {
         if (logger) logger(env, nm, fmi2Error, "logStatusError", "out of memory");
         fmi2FreeInstance(c);
         return NULL;
@@ -201,6 +229,8 @@ void fmi2FreeInstance(fmi2Component comp) {
     Instance *c = comp;
     if (!c) return;
     al_work_free(c->w);
+    al_work_free(c->wx);
+    free(c->outx); free(c->ydx);
     free(c->out); free(c->y); free(c->yd); free(c->ybak); free(c->fext); free(c->scale); free(c->DF); free(c->qbak);
     free(c->position); free(c->target); free(c->start); free(c->second); free(c->dbak);
     free(c->name);
@@ -310,6 +340,10 @@ fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
             break;
         case AL_VR_POSITION: value[i] = c->position[idx]; break;
         case AL_VR_EFFORT_OUT: value[i] = c->out[qo + 2 * c->n + k * c->n + idx]; break;
+        case AL_VR_FORCE:
+            if (!c->wx || evaluate_rods(c) != fmi2OK) return fmi2Error;
+            value[i] = c->outx[qo + 2 * c->n + k * c->n + k + idx];
+            break;
         default: return fmi2Error;
         }
     }
@@ -344,7 +378,10 @@ fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
     for (size_t i = 0; i < nvr; i++) {
         int v = (int)vr[i], kind = AL_VR_KIND[v], idx = AL_VR_INDEX[v];
         if (kind == AL_VR_DT) c->dt = value[i];
-        else if (kind == AL_VR_EFFORT) c->fext[idx] = value[i];
+        else if (kind == AL_VR_EFFORT) {
+            c->fext[idx] = value[i];
+            c->fresh_rods = 0;                 /* the rods' forces take the efforts at once */
+        }
         else if (kind == AL_VR_POSITION) {
             c->position[idx] = value[i];
             c->target[idx] = value[i] * AL_VR_FACTOR[v];      /* to kernel units (RealTime.set_input) */
@@ -398,12 +435,13 @@ fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real now, fmi2Real h, fmi2Boolean 
                 c->second[i] = c->dbak[k + i];
                 driven[2 * i + 1] = c->dbak[2 * k + i];
             }
-            c->fresh = 0;
+            c->fresh = c->fresh_rods = 0;
             return fmi2Error;
         }
     }
     c->steps += steps;
     c->fresh = 1;
+    c->fresh_rods = 0;
     return fmi2OK;
 }
 
