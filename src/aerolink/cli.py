@@ -36,7 +36,8 @@ TABLES = set(FORMATS)
 """Extensions of the table files the commands write."""
 from .formats import read_notes
 
-LIMITS = {"simulate": 10**8, "sweep": 10**8, "loads": 10**6, "inverse": 10**6, "dynamics": 10**6, "report": 10**4}
+LIMITS = {"simulate": 10**8, "sweep": 10**8, "loads": 10**6, "inverse": 10**6, "dynamics": 10**6, "report": 10**4,
+          "clearance": 10**5}
 """Most samples one command takes.  simulate and sweep stream their output
 (memory for 2^16 samples at a time, plus 8 bytes per sample for the times);
 the others hold every sample's columns in memory; the report embeds every
@@ -154,6 +155,41 @@ def _parser() -> argparse.ArgumentParser:
     tr.add_argument("--threshold", type=_finite, default=30.0, metavar="DEG",
                     help="warn below this transmission angle (default 30 deg)")
     tr.add_argument("--json", action="store_true", help="print JSON instead of text")
+    cl = _swept(sub.add_parser("clearance", help="least distance between every pair of bodies with CAD geometry "
+                                                  "over a sweep; interference flagged (the CAD extra)"))
+    cl.add_argument("--json", action="store_true", help="print JSON instead of text")
+    cl.set_defaults(func=_run_clearance)
+    st = sub.add_parser("studio", help="a local web page: move the linkage, edit its hard points, see the travel "
+                                       "summary at once, save (the studio extra)")
+    st.add_argument("model", help="model file (YAML)")
+    st.add_argument("--port", type=int, default=8050, help="the port (default 8050)")
+    st.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    st.add_argument("--host", default="127.0.0.1", help="the address to bind (default 127.0.0.1; another one "
+                                                        "needs --allow-remote)")
+    st.add_argument("--allow-remote", action="store_true", help="allow --host other than 127.0.0.1 (anyone "
+                                                                 "with the URL can then rewrite the model)")
+    st.set_defaults(func=_run_studio)
+    cd = sub.add_parser("cad", help="STEP geometry (the CAD extra: pip install -e '.[cad]')")
+    cad = cd.add_subparsers(dest="cad_command", required=True, metavar="CAD_COMMAND")
+    ch = cad.add_parser("holes", help="the cylindrical bores and pins of every solid of a STEP file (mm)")
+    ch.add_argument("file", metavar="FILE", help="a STEP file (.step, .stp)")
+    ch.add_argument("--json", action="store_true", help="print JSON instead of text")
+    ch.set_defaults(func=_run_cad_holes)
+    cf = cad.add_parser("fit", help="snap points, joint origins and axes to the bores of the bodies' solids")
+    cf.add_argument("model", help="model file (YAML)")
+    cf.add_argument("-o", "--output", required=True, metavar="FITTED.yaml",
+                    help="the fitted model, comments and layout kept; written whole or not at all")
+    cf.add_argument("--tolerance", type=_finite, default=1.0, metavar="LENGTH",
+                    help="the farthest a point may move, model length (default 1.0)")
+    cf.set_defaults(func=_run_cad_fit)
+    ce = cad.add_parser("export", help="the linkage as a STEP assembly: a solid per body, at the design position "
+                                       "or at an input")
+    ce.add_argument("model", help="model file (YAML, or an ADAMS dataset .adm)")
+    ce.add_argument("-o", "--output", required=True, metavar="OUT.step", help="the STEP file (mm); written whole "
+                                                                             "or not at all")
+    ce.add_argument("--driver", metavar="NAME", help="the driver to move (with --at)")
+    ce.add_argument("--at", type=_finite, metavar="VALUE", help="its value, in its unit")
+    ce.set_defaults(func=_run_cad_export)
     # one handler per command: (args, model, session) -> exit code
     cv = sub.add_parser("convert", help="convert a model file: YAML (.yaml, .yml) or ADAMS dataset (.adm), "
                         "by the extensions")
@@ -191,8 +227,9 @@ def _parser() -> argparse.ArgumentParser:
                                                              "scale:<surface>); position:<driver> moves that driver "
                                                              "by position instead of its effort")
     fm.add_argument("--outputs", metavar="NAME[,NAME]", help="outputs to expose (default all: q:<coordinate>, "
-                                                               "qd:<coordinate>, deflection:<surface>, energy.*, and "
-                                                               "effort:<driver> for a driver moved by position)")
+                                                               "qd:<coordinate>, deflection:<surface>, force:<rod>, "
+                                                               "energy.*, and effort:<driver> for a driver moved by "
+                                                               "position)")
     fm.set_defaults(func=_run_fmu)
     return p
 
@@ -384,7 +421,7 @@ def _run_convert(args, model, session) -> int:
     tmp = session.file(args.output, "OUT")
     model, notes = read_notes(args.input)
     _notes(notes)
-    body, notes = text(model, fmt)
+    body, notes = text(model, fmt, Path(args.output).parent)
     _notes(notes)
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(body)
@@ -411,9 +448,10 @@ def _run_check(args, model, session) -> int:
     from .cables import design_report
 
     cables = design_report(model)
+    masses = model.mass_report()
     if args.json:
         session.say(json.dumps(st.to_dict() | {"solution": solution, "free_coordinates": list(free)}
-                               | ({"cables": cables} if cables else {}), indent=2))
+                               | ({"cables": cables} if cables else {}) | {"mass_properties": masses}, indent=2))
         return 0
     how = ("closed form, block by block: " + "; ".join(f"{b['equation']} -> {b['unknown']} ({b['kind']})"
                                                      for b in solution["blocks"])
@@ -429,6 +467,95 @@ def _run_check(args, model, session) -> int:
                     + (f"; largest fairlead angle {max(fair):.2f} deg" if fair else ""))
         for w in c["warnings"]:
             session.say(f"warning: {w}")
+    if any(b.geometry is not None for b in model.bodies.values()):
+        m = model.units.mass
+        for name, p in masses.items():
+            session.say(f"mass properties   {name}: {p['mass']:.6g} {m}, from {p['source']}")
+    return 0
+
+
+def _run_studio(args, model, session) -> int:
+    from .studio import serve
+
+    def say(text):
+        sys.stdout.write(printable(text, "") + "\n")
+        sys.stdout.flush()
+
+    serve(args.model, args.port, not args.no_browser, args.host, args.allow_remote, say)
+    return 0
+
+
+def _run_cad_holes(args, model, session) -> int:
+    from . import cad
+
+    step = cad.read(args.file, "FILE")
+    holes = cad.holes(step)
+    if args.json:
+        session.say(json.dumps({"unit": "mm", "holes": [h.to_dict() for h in holes]}, indent=2))
+        return 0
+    session.say(f"{args.file}: {len(step.solids)} solid{'s' * (len(step.solids) != 1)}, {len(holes)} "
+                f"bore{'s' * (len(holes) != 1)} and pins (mm)")
+    session.say(f"{'solid':>5}  {'name':<20} {'kind':<4} {'center':>32}  {'axis':>26}  {'radius':>9} {'length':>9}")
+    for h in holes:
+        c = " ".join(f"{x:10.4f}" for x in h.center)
+        u = " ".join(f"{x:8.5f}" for x in h.axis)
+        session.say(f"{h.solid:>5}  {h.name[:20]:<20} {h.kind:<4} {c:>32}  {u:>26}  {h.radius:9.4f} {h.length:9.4f}")
+    return 0
+
+
+def _run_clearance(args, model, session) -> int:
+    from .clearance import clearance
+
+    res = clearance(model, args.driver, _sweep_values(args, model, "clearance"))
+    if args.json:
+        session.say(json.dumps(res.to_dict(), indent=2))
+        return 0
+    u, du = model.units.length, model.driver_unit(args.driver)
+    session.say(f"clearance over {args.driver} from {args.start:g} to {args.stop:g} {du} ({args.steps} samples), "
+                f"{u}")
+    session.say(f"{'a':<16} {'b':<16} {'min distance':>13}  {'at':>10}  closest points")
+    for p in res.pairs:
+        pts = "  ".join("(" + ", ".join(f"{x:.4g}" for x in q) + ")" for q in p.points)
+        flag = ("  INTERFERENCE over " + ", ".join(f"{a:g} to {b:g}" for a, b in p.overlap) + f" {du}"
+                if p.interference else "")
+        session.say(f"{p.a[:16]:<16} {p.b[:16]:<16} {p.min_distance:13.6g}  {p.at:10.6g}  {pts}{flag}")
+    return 0
+
+
+def _run_cad_fit(args, model, session) -> int:
+    from .cad_fit import fit
+    from .yamlio import _read
+
+    if Path(args.model).suffix.lower() not in (".yaml", ".yml"):
+        raise ModelError("MODEL", "cad fit rewrites a YAML model file (.yaml, .yml)")
+    output = session.file(args.output, "--output", {"yaml", "yml"})
+    text, moves = fit(model, _read(args.model), args.tolerance, Path(args.model).parent, Path(args.output).parent)
+    with open(output, "w", encoding="utf-8") as f:
+        f.write(text)
+    u = model.units.length
+    session.say(f"{'entry':<36} {'moved':>12}  bore")
+    for m in moves:
+        unit = "deg" if m.where.endswith(".axis") else u
+        moved = "-" if m.moved is None else f"{m.moved if m.moved > 1e-9 else 0.0:.6g} {unit}"
+        session.say(f"{m.where:<36} {moved:>12}  {m.bore}")
+    done = sum(m.moved is not None for m in moves)
+    session.say(f"wrote {args.output}: {done} of {len(moves)} entries on a bore")
+    return 0
+
+
+def _run_cad_export(args, model, session) -> int:
+    from .cad_export import export
+
+    if (args.driver is None) != (args.at is None):
+        raise ModelError("--driver" if args.driver is None else "--at", "--driver and --at go together")
+    from .cad import geometries, geometry_path
+
+    if any(geometry_path(g).resolve() == Path(args.output).resolve() for _, g, _ in geometries(model)):
+        raise ModelError("--output", f"{args.output} is one of the model's geometry files: write the export elsewhere")
+    output = session.file(args.output, "--output", {"step", "stp"})
+    export(model, output, args.driver, args.at)
+    where = "the design position" if args.driver is None else f"{args.driver} = {args.at:g}"
+    session.say(f"wrote {args.output}: {len(model.bodies)} bodies at {where} (mm)")
     return 0
 
 

@@ -45,15 +45,16 @@ def read(path: str | os.PathLike):
     return read_notes(path)[0]
 
 
-def text(model, fmt: str):
-    """(the model as text in format `fmt`, notes)."""
+def text(model, fmt: str, folder=None):
+    """(the model as text in format `fmt`, notes); folder: where it will be written (YAML gives
+    geometry files relative to it)."""
     if fmt == "adams":
         from .adams import write_text
 
         return write_text(model)
     from .yamlio import dumps
 
-    return dumps(model), []
+    return dumps(model, folder), []
 
 
 def write(model, path: str | os.PathLike) -> list[str]:
@@ -61,6 +62,6 @@ def write(model, path: str | os.PathLike) -> list[str]:
     (a temporary file renamed into place); returns the notes (what ADAMS ignores)."""
     from .tables import write_text
 
-    body, notes = text(model, format_of(path))
+    body, notes = text(model, format_of(path), Path(path).parent)
     write_text(path, body)
     return notes

@@ -57,16 +57,30 @@ class Units(Strict):
     mass: Literal["kg", "lb"] = "kg"
 
 
+class Geometry(Strict):
+    """Solids of a STEP file (:mod:`aerolink.cad`): ``file`` relative to the model file,
+    ``solid`` a product name, a 1-based index in file order, or a list of them (default:
+    every solid of the file), and ``density`` (model mass per model length^3) for the
+    mass properties of a body that gives no ``mass``."""
+
+    file: str = Field(min_length=1)
+    solid: Union[Name, Annotated[int, Field(ge=1)], list[Union[Name, Annotated[int, Field(ge=1)]]], None] = None
+    density: PosNum | None = None
+
+
 class Body(Strict):
     """A body on its tree joint, with optional mass properties: ``mass``, centre of
     mass ``com`` (global, design position) and ``inertia`` about the centre of
     mass, global axes at the design position, ``[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]``
-    (mass x length^2).  A body without a mass is massless."""
+    (mass x length^2; the tensor's entries, ``Ixy = -integral x y dm``).  A body
+    without a mass is massless, unless its ``geometry`` gives a density: then the
+    mass properties are those of its solids."""
 
     joint: Joint
     mass: PosNum | None = None
     com: Vec3 | None = None
     inertia: tuple[Num, Num, Num, Num, Num, Num] | None = None
+    geometry: Geometry | None = None
 
     @field_validator("inertia", mode="before")
     @classmethod
@@ -244,8 +258,12 @@ class Model(Strict):
     initial: dict[CoordinateName, Initial] = Field(default_factory=FrozenDict)
     shapes: dict[Name, Shape] = Field(default_factory=FrozenDict)
     """Visual shapes (:mod:`aerolink.shapes`): drawn in the report, read by no analysis."""
+    ground_geometry: Geometry | None = None
+    """The structure's solids (:mod:`aerolink.cad`), fixed to the ground."""
     _cables: dict = PrivateAttr(default_factory=dict)
     """{cable: aerolink.cables.Placed}, filled once by the validation."""
+    _mass_sources: dict = PrivateAttr(default_factory=dict)
+    """{body: where its mass properties came from}, where a body has geometry (aerolink.cad.resolve)."""
 
     @model_validator(mode="after")
     def _cross_check(self):
@@ -364,6 +382,18 @@ class Model(Strict):
     def driver_scale(self, name: str) -> float:
         """Kernel units (rad or length) per model unit of a driver's value."""
         return self.angle_scale() if self.driver_is_angle(name) else 1.0
+
+    def mass_report(self) -> dict:
+        """{body: {mass, com, inertia, source}} for every body: model units, the inertia
+        [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] about the centre of mass (global axes, design
+        position; None where not given), and where they came from: ``explicit`` (the model
+        file), the solids of a STEP file (aerolink.cad) or ``none (massless)``."""
+        out = {}
+        for name, b in self.bodies.items():
+            source = self._mass_sources.get(name) or ("explicit" if b.mass is not None else "none (massless)")
+            out[name] = {"mass": b.mass or 0.0, "com": list(b.com) if b.com is not None else None,
+                         "inertia": list(b.inertia) if b.inertia is not None else None, "source": source}
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data, as in a model file (round-trips through :func:`model_from_dict`)."""
@@ -563,14 +593,26 @@ def error_from_validation(exc: ValidationError) -> ModelError:
     return ModelError(loc, msg)
 
 
-def model_from_dict(data: Any) -> Model:
-    """Validate plain data (as read from a model file) into a :class:`Model`.
+def model_from_dict(data: Any, base=None) -> Model:
+    """Validate plain data (as read from a model file) into a :class:`Model`.  Geometry files
+    are relative to base (default the working folder); bodies with geometry and a density get
+    their mass properties from its solids (:func:`aerolink.cad.resolve`).
 
     Raises
     ------
     ModelError
         At the first problem, with its location.
     """
+    model = validated(data)
+    if model.ground_geometry is None and all(b.geometry is None for b in model.bodies.values()):
+        return model
+    from .cad import resolve
+
+    return resolve(model, base)
+
+
+def validated(data: Any) -> Model:
+    """The Model of plain data, validated (its geometry files are not read)."""
     if not isinstance(data, dict):
         raise ModelError("", f"a model must be a mapping at the top level, got {type(data).__name__}")
     try:

@@ -9,9 +9,9 @@ text that comes from a file (names, titles) is escaped, in the page and in the
 plots.  Axis titles give the quantity and its unit.  The 3-D view has a menu of
 views (the whole linkage, a plan view down the model's ``up``, a close-up of
 each loop), each with its axis ranges fitted to the whole motion at equal
-scales and its camera fitted to them; it draws the model's shapes moving with
-their bodies, within a budget of vertices (coarser, or fewer shapes, beyond it,
-with a note saying so).
+scales and its camera fitted to them; it draws the model's shapes and the bodies'
+CAD solids (:mod:`aerolink.cad`, tessellated) moving with their bodies, within a
+budget of vertices (coarser, or fewer, beyond it, with a note saying so).
 """
 from __future__ import annotations
 
@@ -40,6 +40,10 @@ MAX_SHAPE_VERTICES = 20_000
 MAX_SHAPE_FRAME_VERTICES = 200_000
 """...and at most this many positions of moving shapes' vertices over the animation
 (its frames and the first picture): float32, about 16 bytes of the page each."""
+
+SOLID_DEFLECTIONS = (2e-3, 5e-3, 1e-2, 2e-2, 5e-2, 1e-1)
+"""Chordal deflections of the CAD solids' meshes in the 3-D view, relative to the model's
+size: the finest whose vertices fit the same budgets as the shapes' (a budget of their own)."""
 
 MAX_SAMPLES = 10_001
 """The report simulates at most this many samples (t_end / dt + 1): every sample is
@@ -306,6 +310,35 @@ def _shape_plan(model, frames: int) -> tuple[int, tuple[str, ...], str]:
     return n, tuple(drawn), note
 
 
+def _solid_plan(model, frames: int) -> tuple[list, str]:
+    """How the 3-D view draws the bodies' CAD solids (:mod:`aerolink.cad`): ([(owner, solid
+    name, vertices (model length), faces)], a note for the page or ""), at the finest of
+    SOLID_DEFLECTIONS within MAX_SHAPE_VERTICES and MAX_SHAPE_FRAME_VERTICES; none where even
+    the coarsest does not fit."""
+    from .cad import geometries, solids_of, tessellate
+
+    owners = geometries(model)
+    if not owners:
+        return [], ""
+    from .units import LENGTH_UNITS
+
+    mm = LENGTH_UNITS[model.units.length] * 1e3
+    solids = [(owner, s) for owner, g, where in owners for s in solids_of(g, where)]
+    for k, rel in enumerate(SOLID_DEFLECTIONS):
+        pieces = [(owner, s.name or f"#{s.index}", *tessellate([s.shape], rel * model.size() * mm)) for owner, s in solids]
+        v = sum(len(p[2]) for p in pieces)
+        moving = sum(len(p[2]) for p in pieces if p[0] != model.ground) * (frames + 1)
+        if v <= MAX_SHAPE_VERTICES and moving <= MAX_SHAPE_FRAME_VERTICES:
+            note = "" if k == 0 else (
+                f"The 3-D view draws the CAD solids coarser than usual (chordal deflection {rel:g} of the model's "
+                f"size, not {SOLID_DEFLECTIONS[0]:g}) to keep the page small: at most {MAX_SHAPE_VERTICES} "
+                f"vertices, and {MAX_SHAPE_FRAME_VERTICES} positions of moving vertices over the animation.")
+            return [(o, n, V / mm, F) for o, n, V, F in pieces], note
+    return [], (f"The 3-D view leaves out the CAD solids: even at a chordal deflection of {SOLID_DEFLECTIONS[-1]:g} "
+                f"of the model's size they take more than {MAX_SHAPE_VERTICES} vertices, or "
+                f"{MAX_SHAPE_FRAME_VERTICES} positions of moving vertices over the animation.")
+
+
 def _linkage_figure(kin: Kinematics, res):
     """The linkage over the simulated motion: bodies as lines from joint origin to each point,
     rods, joint axes, ground points, and the model's shapes (a surface for each body's,
@@ -334,6 +367,8 @@ def _linkage_figure(kin: Kinematics, res):
     groups: dict[str, list] = {}
     for name in drawn:
         groups.setdefault(shapes[name].body, []).append((name, *mesh(shapes[name], n_seg)))
+    for owner, name, V, F in _solid_plan(model, len(idx))[0]:      # the CAD solids, with the shapes
+        groups.setdefault(owner, []).append((name, V, F))
     moving, still = [], []
     for body, pieces in groups.items():
         v = np.concatenate([p[1] for p in pieces])
@@ -507,9 +542,10 @@ def report_html(model, t_end: float = 2.0, dt: float = 0.02, study=None) -> str:
         if res.coordinates:           # (a model of fixed bodies has none)
             figs.append(("motion", _coordinates_figure(res, model, "Coordinates against time", "time [s]")))
         figs.append(("linkage3d", _linkage_figure(kin, res)))
-        note = _shape_plan(model, len(_frame_samples(len(res))))[2]
-        if note:
-            parts.append(f"<p>{e(note)}</p>")
+        for note in (_shape_plan(model, len(_frame_samples(len(res))))[2],
+                     _solid_plan(model, len(_frame_samples(len(res))))[1]):
+            if note:
+                parts.append(f"<p>{e(note)}</p>")
 
     if len(model.drivers) == 1:
         driver = next(iter(model.drivers))

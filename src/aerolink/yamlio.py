@@ -224,13 +224,14 @@ def locate(e: ModelError, path) -> ModelError:
     return e.with_source(str(path)) if node is None else _located(e, node, str(path))
 
 
-def loads_text(text: str, source: str = "<string>") -> Model:
-    """Read a model from YAML text.  Raises ModelError with ``source:line``."""
+def loads_text(text: str, source: str = "<string>", base=None) -> Model:
+    """Read a model from YAML text (geometry files relative to base, default the working
+    folder).  Raises ModelError with ``source:line``."""
     node, data = _parse(text, source)
     if data is None:
         raise ModelError("", "the file is empty", source)
     try:
-        return model_from_dict(data)
+        return model_from_dict(data, base)
     except ModelError as e:
         raise _located(e, node, source) from None
 
@@ -262,7 +263,7 @@ def load(path: str | os.PathLike) -> Model:
     ModelError
         For a missing or unreadable file or any problem in it, with file and line.
     """
-    return loads_text(_read(path), str(path))
+    return loads_text(_read(path), str(path), Path(path).parent)
 
 
 def load_validated(path: str | os.PathLike, schema):
@@ -286,9 +287,17 @@ def load_validated(path: str | os.PathLike, schema):
         raise _located(error_from_validation(e), node, source) from None
 
 
-def dumps(model: Model) -> str:
-    """YAML text of a model; ``loads_text(dumps(m)) == m``."""
-    return yaml.safe_dump(model.to_dict(), sort_keys=False, default_flow_style=None)
+def dumps(model: Model, folder=None) -> str:
+    """YAML text of a model; ``loads_text(dumps(m)) == m``.  folder: where the text will be
+    written; geometry files are then given relative to it (a model read from a file holds
+    them absolute)."""
+    data = model.to_dict()
+    if folder is not None:
+        entries = [b.get("geometry") for b in data["bodies"].values()] + [data.get("ground_geometry")]
+        for g in entries:
+            if g is not None and Path(g["file"]).is_absolute():
+                g["file"] = Path(os.path.relpath(g["file"], Path(folder).resolve())).as_posix()
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
 
 
 # ---- writing a changed model back into its file ----------------------------------------------

@@ -1,0 +1,463 @@
+"""aerolink studio: a local web page that moves the linkage and edits its hard points live.
+
+:class:`Studio` holds one model file's editing session: the model as edited, an undo and
+redo history, the travel summary of :func:`aerolink.travel.travel` for the model as edited
+(and as opened, for the changes), and the linkage's pose at the drivers' slider values.
+:func:`app` serves it with Starlette; :func:`serve` runs that on uvicorn (the optional extra
+``pip install -e '.[studio]'``).
+
+Security (the page can rewrite the model file, so only its user may reach it):
+
+- it binds 127.0.0.1 unless another host is asked for with ``allow_remote``;
+- every request needs the session's random token (``?token=``, as the printed URL carries it),
+  and a Host header naming localhost or 127.0.0.1 (or the host asked for): else 403, so a
+  page elsewhere cannot drive it (DNS rebinding);
+- saving writes only the model's own path, atomically, after copying the previous version
+  to ``MODEL.bak``; the text keeps its comments and layout (:func:`aerolink.yamlio.update_text`);
+- the page puts every text from the file into the document as text (``textContent``), never
+  as markup; plotly.js is served from the installed plotly package, nothing from a CDN.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import math
+import secrets
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from .errors import AssemblyError, ModelError, SolveError
+
+INSTALL = "pip install -e '.[studio]'"
+LOCAL_HOSTS = ("127.0.0.1", "localhost")
+
+
+def _finite(x):
+    """JSON-safe numbers: a non-finite float becomes None."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    return x
+
+
+class Studio:
+    """One model file's editing session (see the module docstring)."""
+
+    def __init__(self, path):
+        from .yamlio import _read, loads_text
+
+        self.path = Path(path)
+        if self.path.suffix.lower() not in (".yaml", ".yml"):
+            raise ModelError("MODEL", "the studio edits a YAML model file (.yaml, .yml)")
+        self.text = _read(self.path)
+        model = loads_text(self.text, str(self.path), self.path.parent)
+        self.history = [model.to_dict()]
+        self.at = 0
+        self._evals = {}                    # {id of a history entry: its evaluation}
+        self.values = {d: 0.0 for d in model.drivers}
+        self.opened = self._evaluate(self.history[0])
+        if self.opened["error"] is not None:
+            raise ModelError("MODEL", f"the studio needs a model that travels: {self.opened['error']['reason']}")
+
+    # ---- the model as edited ------------------------------------------------------------
+    @property
+    def data(self) -> dict:
+        return self.history[self.at]
+
+    def _evaluate(self, data: dict) -> dict:
+        """{"model", "summary" (travel JSON) or None, "error": {"where", "reason"} or None}, once
+        per history entry."""
+        if id(data) in self._evals and self._evals[id(data)][0] is data:
+            return self._evals[id(data)][1]
+        result = self._solve(data)
+        self._evals = {k: v for k, v in self._evals.items() if any(v[0] is h for h in self.history)}
+        self._evals[id(data)] = (data, result)
+        return result
+
+    def _solve(self, data: dict) -> dict:
+        from .kinematics import Kinematics
+        from .model import model_from_dict
+        from .travel import travel
+
+        try:
+            model = model_from_dict(data, self.path.parent)
+            summary = _finite(travel(model).to_dict())
+            kin = Kinematics(model)
+            curves = _curves(kin, summary)
+        except (ModelError, SolveError, AssemblyError) as e:
+            where = getattr(e, "location", "") or getattr(e, "constraint", "") or ""
+            return {"model": None, "kin": None, "summary": None, "curves": None,
+                    "error": {"where": str(where), "reason": str(e)}}
+        return {"model": model, "kin": kin, "summary": summary, "curves": curves, "error": None}
+
+    def edit(self, kind: str, name: str, axis: int, value: float) -> dict:
+        """Set one coordinate (axis 0, 1, 2) of a point's ``at`` (kind "point") or of a body's
+        joint origin or axis ("origin", "axis"), or a rod's length ("length", axis 0); the
+        state after it (an edit the linkage cannot take is kept, with its reason; setting the
+        value an entry has is no edit)."""
+        data = copy.deepcopy(self.data)
+        value = float(value)
+        if not math.isfinite(value):
+            raise ModelError(f"{kind}.{name}", f"must be a finite number, got {value!r}")
+        try:
+            if kind == "point":
+                holder, key = data["points"][name]["at"], axis
+            elif kind in ("origin", "axis"):
+                holder, key = data["bodies"][name]["joint"][kind], axis
+            elif kind == "length":
+                holder, key = data["constraints"][name], "length"
+                if holder.get("type") != "rod":
+                    raise KeyError(name)
+            else:
+                raise ModelError("kind", f"unknown entry kind {kind!r} (point, origin, axis, length)")
+            if (holder.get(key) if isinstance(holder, dict) else holder[key]) == value:
+                return self.state()                # (a browser sends a change again on blur)
+            holder[key] = value
+        except (KeyError, IndexError, TypeError):
+            raise ModelError(f"{kind}.{name}", "no such entry in the model") from None
+        self.history = self.history[:self.at + 1] + [data]
+        self.at += 1
+        return self.state()
+
+    def undo(self) -> dict:
+        self.at = max(0, self.at - 1)
+        return self.state()
+
+    def redo(self) -> dict:
+        self.at = min(len(self.history) - 1, self.at + 1)
+        return self.state()
+
+    def move(self, driver: str, value: float) -> dict:
+        """A driver's slider to value (its model unit): the pose of the state."""
+        if driver not in self.values:
+            raise ModelError("driver", f"unknown driver {driver!r}")
+        self.values[driver] = float(value)
+        return self.state()
+
+    def save(self) -> Path:
+        """Write the model as edited into its own file (comments kept), after copying the
+        previous version to MODEL.bak; ModelError where it cannot travel."""
+        from .tables import write_text
+        from .yamlio import update_text
+
+        now = self._evaluate(self.data)
+        if now["error"] is not None:
+            raise ModelError(now["error"]["where"] or "model", f"not saved: {now['error']['reason']}")
+        text = update_text(self.text, now["model"])
+        shutil.copy2(self.path, self.path.with_name(self.path.name + ".bak"))
+        write_text(self.path, text)
+        self.text = text
+        return self.path
+
+    # ---- what the page shows ---------------------------------------------------------------
+    def state(self) -> dict:
+        now = self._evaluate(self.data)
+        out = {"summary": now["summary"], "opened": self.opened["summary"], "error": now["error"],
+               "curves": now["curves"],
+               "can_undo": self.at > 0, "can_redo": self.at < len(self.history) - 1,
+               "points": {n: p["at"] for n, p in self.data["points"].items()},
+               "joints": {b: {k: body["joint"][k] for k in ("origin", "axis") if k in body["joint"]}
+                          for b, body in self.data["bodies"].items()},
+               "rods": {n: c.get("length") for n, c in self.data.get("constraints", {}).items()
+                        if c.get("type") == "rod"},
+               "drivers": {}, "pose": None}
+        model = now["model"] or self.opened["model"]
+        for d in model.drivers:
+            ends = (now["summary"] or self.opened["summary"])["ends"] if len(model.drivers) == 1 else None
+            lo = ends["negative"]["value"] if ends else -30.0
+            hi = ends["positive"]["value"] if ends else 30.0
+            out["drivers"][d] = {"value": self.values[d], "min": lo, "max": hi, "unit": model.driver_unit(d)}
+        if now["model"] is not None:
+            out["pose"] = self._pose(now["kin"])
+        return out
+
+    def _pose(self, kin) -> dict | None:
+        """{"points": {name: xyz}, "bodies": {body: [origin, point ...]}, "rods": {name: [a, b]}} at
+        the drivers' slider values (the first driver moved; None where it does not assemble)."""
+        model = kin.model
+        driver = next(iter(model.drivers))
+        try:
+            res = kin.sweep(driver, np.array([self.values[driver]]))
+        except (SolveError, AssemblyError):
+            return None
+        X = {p: res.X[0, i].tolist() for i, p in enumerate(kin.cm.point_names)}
+        R, t = kin.cm.frames(res.q * np.where(kin.cm.is_angle, model.angle_scale(), 1.0))[:2]
+        bodies = {}
+        for i, b in enumerate(kin.cm.body_names):
+            origin = getattr(model.bodies[b].joint, "origin", None)
+            if origin is None:
+                continue
+            o = (R[0, i] @ np.asarray(origin, float) + t[0, i]).tolist()
+            bodies[b] = [o] + [X[p] for p, pt in model.points.items() if pt.body == b]
+        rods = {n: [X[c.between[0]], X[c.between[1]]] for n, c in model.constraints.items() if c.type == "rod"}
+        return {"points": X, "bodies": bodies, "rods": rods}
+
+
+CURVE_SAMPLES = 121
+"""Samples of the deflection and gearing curves over the travel (0 among them)."""
+
+
+def _curves(kin, summary: dict) -> dict:
+    """{"input": values, "deflection": {surface: ...}, "gearing": {surface: ...}} over the travel
+    of the summary's driver (its model unit; deflections in the angle unit, gearing per unit of
+    input), with the signs of the travel summary."""
+    from .statics import surface_signs
+
+    model = kin.model
+    lo, hi = summary["ends"]["negative"]["value"], summary["ends"]["positive"]["value"]
+    half = CURVE_SAMPLES // 2 + 1
+    values = np.r_[np.linspace(lo, 0.0, half)[:-1], np.linspace(0.0, hi, half)]
+    res = kin.sweep(summary["driver"], values)
+    signs = surface_signs(kin)
+    out = {"input": values.tolist(), "deflection": {}, "gearing": {}}
+    for name, s in model.surfaces.items():
+        j = kin.cm.coordinates.index(s.body)
+        out["deflection"][name] = (signs[name] * res.q[:, j]).tolist()
+        out["gearing"][name] = (signs[name] * res.qd[:, j]).tolist()
+    return _finite(out)
+
+
+def app(studio: Studio, token: str, hosts=LOCAL_HOSTS):
+    """The Starlette application of a session: the page, plotly.js and the JSON API."""
+    try:
+        from starlette.applications import Starlette
+        from starlette.requests import Request
+        from starlette.responses import FileResponse, HTMLResponse, JSONResponse, Response
+        from starlette.routing import Route
+    except ImportError:
+        raise ModelError("studio", f"the studio needs starlette and uvicorn: {INSTALL}") from None
+    import plotly
+
+    plotly_js = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
+
+    def allowed(request: Request) -> bool:
+        host = (request.headers.get("host") or "").rsplit(":", 1)[0].strip("[]")
+        return host in hosts and secrets.compare_digest(request.query_params.get("token", ""), token)
+
+    def guarded(handler):
+        async def endpoint(request: Request):
+            if not allowed(request):
+                return Response("forbidden", status_code=403)
+            try:
+                return await handler(request)
+            except ModelError as e:
+                return JSONResponse({"error": {"where": e.location, "reason": str(e)}}, status_code=400)
+        return endpoint
+
+    async def page(request):
+        return HTMLResponse(PAGE)
+
+    async def script(request):
+        return FileResponse(plotly_js, media_type="text/javascript")
+
+    async def state(request):
+        return JSONResponse(studio.state())
+
+    async def post(request):
+        try:
+            body = json.loads(await request.body() or b"{}")
+        except ValueError:
+            raise ModelError("request", "the body is not JSON") from None
+        if not isinstance(body, dict):
+            raise ModelError("request", "the body must be a JSON object")
+        action = request.path_params["action"]
+        if action == "edit":
+            try:
+                args = str(body["kind"]), str(body["name"]), int(body.get("axis", 0)), float(body["value"])
+            except (KeyError, TypeError, ValueError):
+                raise ModelError("request", "an edit needs kind, name, axis and a number value") from None
+            return JSONResponse(studio.edit(*args))
+        if action == "move":
+            try:
+                args = str(body["driver"]), float(body["value"])
+            except (KeyError, TypeError, ValueError):
+                raise ModelError("request", "a move needs driver and a number value") from None
+            return JSONResponse(studio.move(*args))
+        if action == "undo":
+            return JSONResponse(studio.undo())
+        if action == "redo":
+            return JSONResponse(studio.redo())
+        if action == "save":
+            studio.save()
+            return JSONResponse(studio.state() | {"saved": str(studio.path)})
+        raise ModelError("request", f"unknown action {action!r}")
+
+    return Starlette(routes=[Route("/", guarded(page)), Route("/plotly.min.js", guarded(script)),
+                             Route("/api/state", guarded(state)),
+                             Route("/api/{action}", guarded(post), methods=["POST"])])
+
+
+def serve(path, port: int = 8050, open_browser: bool = True, host: str = "127.0.0.1",
+          allow_remote: bool = False, say=print) -> None:
+    """Run the studio of the model file at path until Ctrl-C."""
+    try:
+        import uvicorn
+    except ImportError:
+        raise ModelError("studio", f"the studio needs starlette and uvicorn: {INSTALL}") from None
+    if host not in LOCAL_HOSTS and not allow_remote:
+        raise ModelError("--host", "the studio serves 127.0.0.1 only; another address needs --allow-remote")
+    if not (isinstance(port, int) and 0 <= port < 65536):
+        raise ModelError("--port", f"must be a port number, got {port!r}")
+    studio = Studio(path)
+    token = secrets.token_urlsafe(24)
+    url = f"http://{'127.0.0.1' if host in LOCAL_HOSTS else host}:{port}/?token={token}"
+    if host not in LOCAL_HOSTS:
+        say(f"warning: the studio is reachable from other machines at {host}; anyone with the URL can rewrite "
+            f"{studio.path.name}")
+    say(f"aerolink studio: {url}  (Ctrl-C stops it)")
+    if open_browser:
+        import webbrowser
+
+        webbrowser.open(url)
+    hosts = LOCAL_HOSTS + ((host,) if host not in LOCAL_HOSTS else ())
+    config = uvicorn.Config(app(studio, token, hosts), host=host, port=port, log_level="warning")
+    uvicorn.Server(config).run()
+
+
+PAGE = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>aerolink studio</title><link rel="icon" href="data:,">
+<style>
+body { font-family: sans-serif; margin: 1em; }
+#views, #views2 { display: flex; gap: 1em; } #views > div { width: 48%; height: 420px; }
+#views2 > div { width: 48%; height: 300px; }
+table { border-collapse: collapse; } td, th { padding: 2px 6px; border-bottom: 1px solid #ddd; }
+tr.bad { background: #fdd; } input.num { width: 7em; } .delta { color: #666; font-size: 90%; }
+#error { color: #a00; }
+</style>
+</head>
+<body>
+<h1>aerolink studio</h1>
+<div id="sliders"></div>
+<div id="views"><div id="view3d"></div><div id="plan"></div></div>
+<div id="views2"><div id="deflection"></div><div id="gearing"></div></div>
+<p><button data-testid="undo" id="undo">Undo</button> <button data-testid="redo" id="redo">Redo</button>
+<button data-testid="save" id="save">Save</button> <span id="status"></span></p>
+<p id="error"></p>
+<h2>Summary</h2><div data-testid="summary" id="summary" data-json="null"></div>
+<h2>Hard points</h2><table id="points"><thead><tr><th>entry</th><th>x</th><th>y</th><th>z</th></tr></thead>
+<tbody></tbody></table>
+<script>
+"use strict";
+const token = new URLSearchParams(location.search).get("token");
+const api = (what, body) => fetch(what + "?token=" + encodeURIComponent(token),
+  body === undefined ? {} : {method: "POST", headers: {"Content-Type": "application/json"},
+                             body: JSON.stringify(body)}).then(r => r.json());
+function el(tag, attrs, text) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs || {})) e.setAttribute(k, v);
+  if (text !== undefined) e.textContent = text;
+  return e;
+}
+const esc = s => String(s).replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;");   // for plotly's labels
+let built = false;
+function row(kind, name, label, xyz, errorWhere) {
+  const tr = el("tr"); tr.appendChild(el("td", {}, label));
+  const bad = errorWhere && (errorWhere.includes(name));
+  if (bad) tr.className = "bad";
+  xyz.forEach((v, i) => {
+    const td = el("td");
+    const input = el("input", {"class": "num", "type": "number", "step": "any",
+                               "data-testid": kind === "point" ? `point-${name}-${"xyz"[i]}` : `${kind}-${name}-${"xyz"[i]}`});
+    input.value = v;
+    input.addEventListener("change", () => api("api/edit", {kind: kind, name: name, axis: i,
+                                                             value: parseFloat(input.value)}).then(render));
+    td.appendChild(input); tr.appendChild(td);
+  });
+  return tr;
+}
+function summaryView(s, opened) {
+  const box = document.getElementById("summary");
+  box.replaceChildren();
+  box.setAttribute("data-json", JSON.stringify(s));
+  if (!s) return;
+  const t = el("table");
+  for (const [surf, r] of Object.entries(s.surfaces || {})) {
+    for (const key of ["deflection_at_negative", "deflection_at_positive", "gearing_neutral", "differential",
+                       "te_travel_up", "te_travel_down"]) {
+      const tr = el("tr");
+      tr.appendChild(el("td", {}, `${surf} ${key}`));
+      const v = r[key];
+      tr.appendChild(el("td", {}, v === null || v === undefined ? "-" : Number(v).toPrecision(6)));
+      const o = opened && opened.surfaces && opened.surfaces[surf] ? opened.surfaces[surf][key] : null;
+      tr.appendChild(el("td", {"class": "delta"}, (v !== null && o !== null && v !== undefined && o !== undefined)
+                                                  ? "(" + (v - o >= 0 ? "+" : "") + (v - o).toPrecision(3) + ")" : ""));
+      t.appendChild(tr);
+    }
+  }
+  for (const [rod, r] of Object.entries(s.rods || {})) {
+    const tr = el("tr"); tr.appendChild(el("td", {}, `${rod} transmission angle min`));
+    tr.appendChild(el("td", {}, r.transmission_min === null ? "-" : Number(r.transmission_min).toPrecision(4)));
+    t.appendChild(tr);
+  }
+  box.appendChild(t);
+  for (const w of s.warnings || []) box.appendChild(el("p", {}, "warning: " + w));
+}
+function views(pose) {
+  if (!pose) return;
+  const traces = [];
+  for (const [b, pts] of Object.entries(pose.bodies)) {
+    const xs = [], ys = [], zs = [];
+    pts.slice(1).forEach(p => { xs.push(pts[0][0], p[0], null); ys.push(pts[0][1], p[1], null); zs.push(pts[0][2], p[2], null); });
+    traces.push({type: "scatter3d", mode: "lines+markers", name: esc(b), x: xs, y: ys, z: zs});
+  }
+  for (const [r, ab] of Object.entries(pose.rods)) {
+    traces.push({type: "scatter3d", mode: "lines", name: esc(r), x: [ab[0][0], ab[1][0]], y: [ab[0][1], ab[1][1]],
+                 z: [ab[0][2], ab[1][2]], line: {dash: "dash"}});
+  }
+  Plotly.react("view3d", traces, {margin: {l: 0, r: 0, t: 20, b: 0}, scene: {aspectmode: "data"}, showlegend: false});
+  const plan = traces.map(t => ({type: "scatter", mode: t.mode, name: t.name, x: t.x, y: t.y, line: t.line}));
+  Plotly.react("plan", plan, {margin: {t: 20}, yaxis: {scaleanchor: "x"}, showlegend: false});
+}
+function curves(c) {
+  if (!c) return;
+  for (const [div, key, label] of [["deflection", "deflection", "deflection"], ["gearing", "gearing", "gearing"]]) {
+    const traces = Object.entries(c[key]).map(([s, ys]) => ({type: "scatter", mode: "lines", name: esc(s),
+                                                               x: c.input, y: ys}));
+    Plotly.react(div, traces, {margin: {t: 30}, title: {text: label + " against input"},
+                               xaxis: {title: {text: "input"}}});
+  }
+}
+function render(st) {
+  if (st.error && st.summary === undefined) { document.getElementById("error").textContent = st.error.reason; return; }
+  document.getElementById("error").textContent = st.error ? "cannot assemble: " + st.error.reason : "";
+  if (!built) {
+    const sl = document.getElementById("sliders");
+    for (const [d, v] of Object.entries(st.drivers)) {
+      const lab = el("label", {}, `${d} (${v.unit}) `);
+      const input = el("input", {"type": "range", "min": v.min, "max": v.max, "step": "any", "data-testid": `driver-${d}`});
+      input.value = v.value;
+      input.addEventListener("input", () => api("api/move", {driver: d, value: parseFloat(input.value)}).then(render));
+      lab.appendChild(input); sl.appendChild(lab);
+    }
+    built = true;
+  }
+  const body = document.querySelector("#points tbody");
+  body.replaceChildren();
+  const where = st.error ? st.error.where + " " + st.error.reason : "";
+  for (const [n, xyz] of Object.entries(st.points)) body.appendChild(row("point", n, n, xyz, where));
+  for (const [b, j] of Object.entries(st.joints)) {
+    if (j.origin) body.appendChild(row("origin", b, `${b} origin`, j.origin, where));
+    if (j.axis) body.appendChild(row("axis", b, `${b} axis`, j.axis, where));
+  }
+  document.getElementById("undo").disabled = !st.can_undo;
+  document.getElementById("redo").disabled = !st.can_redo;
+  summaryView(st.summary, st.opened);
+  views(st.pose);
+  curves(st.curves);
+}
+document.getElementById("undo").onclick = () => api("api/undo", {}).then(render);
+document.getElementById("redo").onclick = () => api("api/redo", {}).then(render);
+document.getElementById("save").onclick = () => api("api/save", {}).then(st => {
+  document.getElementById("status").textContent = st.saved ? "saved" : (st.error ? st.error.reason : "");
+  if (st.points) render(st);
+});
+const plotlyScript = el("script", {"src": "plotly.min.js?token=" + encodeURIComponent(token)});
+plotlyScript.onload = () => api("api/state").then(render);           // (every request carries the token)
+document.head.appendChild(plotlyScript);
+</script></body></html>
+"""

@@ -1,0 +1,103 @@
+"""aerolink studio in a real browser: headless Chromium (Debian's package) driven by Playwright.
+
+The page opens with its token, shows the summary, the 3-D view changes when a driver's slider
+moves, editing point C's x by +0.5 gives the summary of `aerolink travel --json` on the edited
+file, undo and redo work from their buttons, save writes the file, and the console has no
+errors.  `.ci/run` installs chromium and sets AEROLINK_BROWSER_TESTS=1 (a missing browser is then
+a failure, not a skip).
+"""
+import json
+import os
+import shutil
+import socket
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from aerolink.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+REQUIRED = os.environ.get("AEROLINK_BROWSER_TESTS") == "1"
+if CHROMIUM is None and not REQUIRED:
+    pytest.skip("chromium is not installed (.ci/run installs it)", allow_module_level=True)
+pytest.importorskip("starlette", reason="the studio extra (starlette) is not installed")
+uvicorn = pytest.importorskip("uvicorn")
+if REQUIRED:
+    from playwright import sync_api as playwright
+else:
+    playwright = pytest.importorskip("playwright.sync_api")
+
+from aerolink.studio import Studio, app  # noqa: E402
+
+TOKEN = "browser-test-token"
+
+
+@pytest.fixture
+def served(tmp_path):
+    path = tmp_path / "aileron.yaml"
+    shutil.copy(ROOT / "examples" / "aileron.yaml", path)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = uvicorn.Server(uvicorn.Config(app(Studio(path), TOKEN), host="127.0.0.1", port=port,
+                                           log_level="warning"))
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    for _ in range(200):
+        if server.started:
+            break
+        time.sleep(0.05)
+    yield path, f"http://127.0.0.1:{port}/?token={TOKEN}"
+    server.should_exit = True
+    thread.join(10)
+
+
+def test_the_studio_in_headless_chromium(served, tmp_path, capsys):
+    assert CHROMIUM is not None, "chromium must be installed for the browser tests"
+    path, url = served
+    original = path.read_text()
+    errors = []
+    with playwright.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=[
+            "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking"])
+        page = browser.new_page()
+        page.set_default_timeout(120_000)
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(url)
+        summary = page.get_by_test_id("summary")
+        page.wait_for_function("document.querySelector('[data-testid=summary]').dataset.json !== 'null'")
+        opened = json.loads(summary.get_attribute("data-json"))
+        # the slider moves the 3-D view
+        before = page.evaluate("document.getElementById('view3d').data[0].z")
+        page.evaluate("""() => { const s = document.querySelector('[data-testid=driver-roll_input]');
+                                 s.value = 10; s.dispatchEvent(new Event('input')); }""")
+        page.wait_for_function(f"JSON.stringify(document.getElementById('view3d').data[0].z) !== '{json.dumps(before)}'")
+        # point C's x by +0.5
+        box = page.get_by_test_id("point-C-x")
+        x = float(box.input_value())
+        box.fill(repr(x + 0.5))
+        box.dispatch_event("change")
+        page.wait_for_function("JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+                               f".surfaces.right.gearing_neutral !== {opened['surfaces']['right']['gearing_neutral']!r}")
+        edited = json.loads(summary.get_attribute("data-json"))
+        copy = tmp_path / "copy.yaml"
+        line = next(ln for ln in original.splitlines() if ln.strip().startswith("C:"))
+        copy.write_text(original.replace(line, line.replace(f"[{x:g},", f"[{x + 0.5:g},")))
+        assert main(["travel", str(copy), "--json"]) == 0
+        assert edited == json.loads(capsys.readouterr().out)
+        page.get_by_test_id("undo").click()
+        page.wait_for_function("JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+                               f".surfaces.right.gearing_neutral === {opened['surfaces']['right']['gearing_neutral']!r}")
+        page.get_by_test_id("redo").click()
+        page.wait_for_function("JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+                               f".surfaces.right.gearing_neutral === {edited['surfaces']['right']['gearing_neutral']!r}")
+        page.get_by_test_id("save").click()
+        page.wait_for_function("document.getElementById('status').textContent === 'saved'")
+        browser.close()
+    assert errors == []
+    changed = [(a, b) for a, b in zip(original.splitlines(), path.read_text().splitlines()) if a != b]
+    assert len(changed) == 1 and f"{x + 0.5:g}" in changed[0][1]
