@@ -1223,3 +1223,26 @@ def test_two_entries_writing_one_column_is_a_model_error():
         aerolink.KinematicsResult.column_names("q:stick", ("stick",), ())
     names = aerolink.KinematicsResult.column_names("time", ("stick", "idler"), ("A",))
     assert len(names) == len(set(names)) == 1 + 3 * 2 + 9
+
+
+@pytest.mark.parametrize("method", ["closed-form", "newton"])
+def test_at_puts_every_driver_at_its_value(method):
+    # the seed with an actuator in rod CD (a second driver): at() puts the stick at 10 deg
+    # and CD 5 mm longer; the same configuration as a sweep of the stick with the
+    # actuator's motion held at 5 (another schedule), and the rod closes at its new length
+    data = yaml.safe_load(SEED.read_text())
+    data["drivers"]["trim"] = {"constraint": "CD", "motion": {"type": "constant", "value": 0}}
+    kin = aerolink.Kinematics(aerolink.model_from_dict(data), method=method)
+    res = kin.at({"roll_input": 10.0, "trim": 5.0})
+    assert len(res) == 1 and res.coordinate("stick")[0] == pytest.approx(10.0, abs=1e-12)
+    design = np.linalg.norm(np.subtract(data["points"]["C"]["at"], data["points"]["D"]["at"]))
+    assert np.linalg.norm(res.point("C")[0] - res.point("D")[0]) == pytest.approx(design + 5.0, abs=1e-9)
+    data["drivers"]["trim"]["motion"]["value"] = 5.0
+    other = aerolink.Kinematics(aerolink.model_from_dict(data), method=method).sweep("roll_input", [10.0])
+    np.testing.assert_allclose(res.q, other.q, atol=1e-9)
+    np.testing.assert_allclose(res.X, other.X, atol=1e-7)
+    # a line through the loop's dead centre is refused, not jumped: both routes locate it
+    with pytest.raises(ToggleError, match=r"CD: .* trim = 89\.70\d* mm"):
+        kin.at({"trim": 400.0})
+    with pytest.raises(ModelError, match="drivers.trim"):
+        kin.at({"trim": float("nan")})

@@ -14,12 +14,16 @@
   in as text (no innerHTML).
 """
 import json
+import math
 import re
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
+import yaml
 
+from aerolink import ModelError
 from aerolink.cli import main
 
 pytest.importorskip("starlette", reason="the studio extra (starlette) is not installed")
@@ -114,6 +118,7 @@ def test_an_edit_that_cannot_assemble_shows_its_reason(seed):
     st = c.post("/api/edit", params={"token": TOKEN}, json={"kind": "length", "name": "CD", "axis": 0,
                                                             "value": 10.0}).json()      # far too short
     assert st["summary"] is None and st["error"]["reason"] and st["pose"] is None
+    assert st["error"]["entry"] == ["length", "CD"]                    # the row the page turns red
     assert c.post("/api/save", params={"token": TOKEN}, json={}).status_code == 400   # not saved
     assert c.post("/api/undo", params={"token": TOKEN}, json={}).json()["summary"] == good["summary"]
     bad = c.post("/api/edit", params={"token": TOKEN}, json={"kind": "point", "name": "nope", "axis": 0,
@@ -127,10 +132,51 @@ def test_the_page_loads_plotly_locally_and_sets_file_text_as_text():
     assert "innerHTML" not in PAGE and "textContent" in PAGE
     for testid in ("summary", "save", "undo", "redo"):
         assert f'data-testid="{testid}"' in PAGE
-    assert re.search(r"data-testid.: `driver-\$\{d\}`", PAGE) and "point-${name}-" in PAGE
+    assert re.search(r"data-testid.: `driver-\$\{d\}`", PAGE) and "`${kind}-${name}-${" in PAGE
 
 
 def test_the_command_refuses_a_remote_host_without_allow_remote(seed, capsys):
     assert main(["studio", str(seed), "--host", "0.0.0.0", "--no-browser"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--allow-remote" in err
+
+
+def test_a_slider_per_driver_and_the_summary_of_the_one_named(tmp_path, capsys):
+    # the seed with an actuator in rod CD: a second driver, so the studio needs --driver; the
+    # actuator's slider lengthens CD by its value (the pose's C-D distance, from the points)
+    data = yaml.safe_load((ROOT / "examples" / "aileron.yaml").read_text())
+    data["drivers"]["trim"] = {"constraint": "CD", "motion": {"type": "constant", "value": 0}}
+    path = tmp_path / "two.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ModelError, match="--driver"):
+        Studio(path)
+    c = TestClient(app(Studio(path, "roll_input"), TOKEN), base_url="http://127.0.0.1:8050")
+    st = c.get("/api/state", params={"token": TOKEN}).json()
+    assert set(st["drivers"]) == {"roll_input", "trim"} and st["drivers"]["trim"]["unit"] == "mm"
+    assert st["drivers"]["trim"]["min"] < 0 < st["drivers"]["trim"]["max"]
+    assert main(["travel", str(path), "--driver", "roll_input", "--json"]) == 0
+    assert st["summary"] == json.loads(capsys.readouterr().out)
+    design = math.dist(data["points"]["C"]["at"], data["points"]["D"]["at"])
+    for driver, value in (("trim", 5.0), ("roll_input", 8.0)):
+        st = c.post("/api/move", params={"token": TOKEN}, json={"driver": driver, "value": value}).json()
+    pose = st["pose"]["points"]
+    assert math.dist(pose["C"], pose["D"]) == pytest.approx(design + 5.0, abs=1e-9)
+    # the stick turns about x through the origin: grip at 600 mm above it, 8 deg over
+    assert pose["grip"] == pytest.approx([0.0, -600 * math.sin(math.radians(8)), 600 * math.cos(math.radians(8))],
+                                         abs=1e-9)
+
+
+def test_the_cad_solids_move_with_their_bodies():
+    pytest.importorskip("OCP", reason="the CAD extra is not installed")
+    path = ROOT / "examples" / "aileron_cad" / "aileron_cad.yaml"
+    c = TestClient(app(Studio(path), TOKEN), base_url="http://127.0.0.1:8050")
+    solids = c.get("/api/solids", params={"token": TOKEN}).json()
+    assert {"stick", "bellcrank_r", "aileron_r"} <= {m["body"] for m in solids["meshes"]}
+    for m in solids["meshes"]:
+        assert len(m["x"]) == len(m["y"]) == len(m["z"]) and max(m["i"] + m["j"] + m["k"]) < len(m["x"])
+    st = c.post("/api/move", params={"token": TOKEN}, json={"driver": "roll_input", "value": 10.0}).json()
+    f = np.array(st["pose"]["frames"]["stick"])
+    a = math.radians(10)                  # a turn of 10 deg about x through the origin (Rodrigues)
+    R = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+    np.testing.assert_allclose(f[:9].reshape(3, 3), R, atol=1e-12)
+    np.testing.assert_allclose(f[9:], 0.0, atol=1e-9)

@@ -2,10 +2,12 @@
 
 The page opens with its token, shows the summary, the 3-D view changes when a driver's slider
 moves, editing point C's x by +0.5 gives the summary of `aerolink travel --json` on the edited
-file, undo and redo work from their buttons, save writes the file, and the console has no
-errors.  `.ci/run` installs chromium and sets AEROLINK_BROWSER_TESTS=1 (a missing browser is then
+file, undo and redo work from their buttons, a rod made too short turns its row red with the
+reason (undo clears it), save writes the file, the CAD solids of examples/aileron_cad are drawn
+and move with the slider, and the console has no errors.  `.ci/run` installs chromium and sets AEROLINK_BROWSER_TESTS=1 (a missing browser is then
 a failure, not a skip).
 """
+import contextlib
 import json
 import os
 import shutil
@@ -39,6 +41,13 @@ TOKEN = "browser-test-token"
 def served(tmp_path):
     path = tmp_path / "aileron.yaml"
     shutil.copy(ROOT / "examples" / "aileron.yaml", path)
+    with _serve(path) as url:
+        yield path, url
+
+
+@contextlib.contextmanager
+def _serve(path):
+    """The studio of the model file at path on a free port: its URL with the token."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -50,16 +59,16 @@ def served(tmp_path):
         if server.started:
             break
         time.sleep(0.05)
-    yield path, f"http://127.0.0.1:{port}/?token={TOKEN}"
-    server.should_exit = True
-    thread.join(10)
+    try:
+        yield f"http://127.0.0.1:{port}/?token={TOKEN}"
+    finally:
+        server.should_exit = True
+        thread.join(10)
 
 
-def test_the_studio_in_headless_chromium(served, tmp_path, capsys):
-    assert CHROMIUM is not None, "chromium must be installed for the browser tests"
-    path, url = served
-    original = path.read_text()
-    errors = []
+@contextlib.contextmanager
+def _page(url, errors: list):
+    """A headless Chromium page at url; console errors and page errors go into errors."""
     with playwright.sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=[
             "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking"])
@@ -68,6 +77,16 @@ def test_the_studio_in_headless_chromium(served, tmp_path, capsys):
         page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
         page.on("pageerror", lambda e: errors.append(str(e)))
         page.goto(url)
+        yield page
+        browser.close()
+
+
+def test_the_studio_in_headless_chromium(served, tmp_path, capsys):
+    assert CHROMIUM is not None, "chromium must be installed for the browser tests"
+    path, url = served
+    original = path.read_text()
+    errors = []
+    with _page(url, errors) as page:
         summary = page.get_by_test_id("summary")
         page.wait_for_function("document.querySelector('[data-testid=summary]').dataset.json !== 'null'")
         opened = json.loads(summary.get_attribute("data-json"))
@@ -81,7 +100,8 @@ def test_the_studio_in_headless_chromium(served, tmp_path, capsys):
         x = float(box.input_value())
         box.fill(repr(x + 0.5))
         box.dispatch_event("change")
-        page.wait_for_function("JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+        page.wait_for_function("(JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+                               " || {surfaces: {right: {}}})"
                                f".surfaces.right.gearing_neutral !== {opened['surfaces']['right']['gearing_neutral']!r}")
         edited = json.loads(summary.get_attribute("data-json"))
         copy = tmp_path / "copy.yaml"
@@ -90,14 +110,42 @@ def test_the_studio_in_headless_chromium(served, tmp_path, capsys):
         assert main(["travel", str(copy), "--json"]) == 0
         assert edited == json.loads(capsys.readouterr().out)
         page.get_by_test_id("undo").click()
-        page.wait_for_function("JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+        page.wait_for_function("(JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+                               " || {surfaces: {right: {}}})"
                                f".surfaces.right.gearing_neutral === {opened['surfaces']['right']['gearing_neutral']!r}")
         page.get_by_test_id("redo").click()
-        page.wait_for_function("JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+        page.wait_for_function("(JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+                               " || {surfaces: {right: {}}})"
                                f".surfaces.right.gearing_neutral === {edited['surfaces']['right']['gearing_neutral']!r}")
+        # an edit the linkage cannot assemble: its row turns red with the reason, the page goes on
+        page.get_by_test_id("length-CD").fill("10")
+        page.get_by_test_id("length-CD").dispatch_event("change")
+        page.wait_for_function("document.querySelector('[data-testid=summary]').dataset.json === 'null'")
+        row = page.locator("tr.bad")
+        assert row.count() == 1 and "rod CD length" in row.inner_text() and "constraint CD misses by" in row.inner_text()
+        page.get_by_test_id("undo").click()
+        page.wait_for_function("(JSON.parse(document.querySelector('[data-testid=summary]').dataset.json)"
+                               " || {surfaces: {right: {}}})"
+                               f".surfaces.right.gearing_neutral === {edited['surfaces']['right']['gearing_neutral']!r}")
+        assert page.locator("tr.bad").count() == 0
         page.get_by_test_id("save").click()
         page.wait_for_function("document.getElementById('status').textContent === 'saved'")
-        browser.close()
     assert errors == []
     changed = [(a, b) for a, b in zip(original.splitlines(), path.read_text().splitlines()) if a != b]
     assert len(changed) == 1 and f"{x + 0.5:g}" in changed[0][1]
+
+
+def test_the_cad_solids_in_the_3d_view(tmp_path):
+    pytest.importorskip("OCP", reason="the CAD extra is not installed")
+    folder = tmp_path / "cad"
+    shutil.copytree(ROOT / "examples" / "aileron_cad", folder)
+    errors = []
+    with _serve(folder / "aileron_cad.yaml") as url, _page(url, errors) as page:
+        meshes = "document.getElementById('view3d').data.filter(t => t.type === 'mesh3d')"
+        page.wait_for_function(f"document.getElementById('view3d').data && {meshes}.length > 0")
+        stick = f"{meshes}.find(t => t.name.startsWith('stick ')).z"
+        page.evaluate(f"window.before = JSON.stringify({stick})")
+        page.evaluate("""() => { const s = document.querySelector('[data-testid=driver-roll_input]');
+                                 s.value = 10; s.dispatchEvent(new Event('input')); }""")
+        page.wait_for_function(f"JSON.stringify({stick}) !== window.before")
+    assert errors == []

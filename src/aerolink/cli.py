@@ -162,6 +162,8 @@ def _parser() -> argparse.ArgumentParser:
     st = sub.add_parser("studio", help="a local web page: move the linkage, edit its hard points, see the travel "
                                        "summary at once, save (the studio extra)")
     st.add_argument("model", help="model file (YAML)")
+    st.add_argument("--driver", metavar="NAME", help="the driver the summary and curves travel (default: the "
+                                                     "model's only one); every driver has a slider")
     st.add_argument("--port", type=int, default=8050, help="the port (default 8050)")
     st.add_argument("--no-browser", action="store_true", help="do not open a browser")
     st.add_argument("--host", default="127.0.0.1", help="the address to bind (default 127.0.0.1; another one "
@@ -481,7 +483,7 @@ def _run_studio(args, model, session) -> int:
         sys.stdout.write(printable(text, "") + "\n")
         sys.stdout.flush()
 
-    serve(args.model, args.port, not args.no_browser, args.host, args.allow_remote, say)
+    serve(args.model, args.port, not args.no_browser, args.host, args.allow_remote, say, driver=args.driver)
     return 0
 
 

@@ -175,6 +175,19 @@ def _sweep_schedule(model: Model, cm: CompiledModel, driver: str) -> Schedule:
     return sched
 
 
+def _line_schedule(model: Model, cm: CompiledModel, goal) -> Schedule:
+    """u from 0 to 1: every driver on a straight line from its t = 0 value to goal (nd,), kernel units."""
+    held = _time_schedule(model, cm)(np.zeros(1))[0][0]
+    delta = np.asarray(goal, dtype=float) - held
+
+    def sched(s):
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        c = held + s[:, None] * delta
+        return c, np.repeat(delta[None], s.size, 0), np.zeros_like(c)
+
+    return sched
+
+
 def _rod_terms(cm: CompiledModel, c, cd, cdd):
     """Rod lengths and their derivatives (N, nr) from driver values (N, nd)."""
     L = np.repeat(cm.rod_nominal[None], c.shape[0], 0)
@@ -212,12 +225,22 @@ class Sample:
 
 
 class _Path:
-    """One way of moving the drivers: in time, or one driver through values."""
+    """One way of moving the drivers: in time, one driver through values, or (goal, kernel
+    units) all of them on a straight line from their t = 0 values, u from 0 to 1."""
 
-    def __init__(self, kin: "Kinematics", driver: str | None):
-        self.kin, self.driver = kin, driver
-        self.variable = "time" if driver is None else "input"
+    def __init__(self, kin: "Kinematics", driver: str | None, goal=None):
+        self.kin, self.driver, self.line = kin, driver, goal is not None
+        self.variable = "time" if driver is None and not self.line else "input"
         cm, model = kin.cm, kin.model
+        step = np.where(cm.driver_angle, reach.STEP_ANGLE, reach.STEP_LENGTH * cm.size)
+        self.rate = None
+        if self.line:
+            self.sched = _line_schedule(model, cm, goal)
+            delta = self.sched(np.ones(1))[1][0]
+            # the line is checked between samples as several moving drivers are (see below)
+            self.moving, self.motion, self.rate = None, None, float(np.max(np.abs(delta) / step, initial=0.0)) or None
+            self._reach = None
+            return
         self.sched = _time_schedule(model, cm) if driver is None else _sweep_schedule(model, cm, driver)
         if driver is None:
             moving = [k for k, d in enumerate(cm.driver_names) if model.drivers[d].motion.type != "constant"]
@@ -230,9 +253,7 @@ class _Path:
         self._reach = None
         # several moving drivers: configurations checked between samples, per second, so that no
         # driver moves more than reach.STEP_ANGLE (or STEP_LENGTH x size) from one to the next
-        self.rate = None
         if len(moving) > 1:
-            step = np.where(cm.driver_angle, reach.STEP_ANGLE, reach.STEP_LENGTH * cm.size)
             self.rate = max(model.drivers[cm.driver_names[k]].motion.rate_bound() * cm.driver_scale[k] / step[k]
                             for k in moving)
 
@@ -245,6 +266,8 @@ class _Path:
         cm, model = self.kin.cm, self.kin.model
         c = self.sched(np.array([u]))[0][0] / cm.driver_scale
         vals = {name: f"{name} = {c[k]:.6g} {model.driver_unit(name)}" for k, name in enumerate(cm.driver_names)}
+        if self.line:
+            return ", ".join(vals.values())
         if self.driver is None:
             return f"t = {u:.6g} s ({', '.join(vals.values())})"
         return vals[self.driver]
@@ -615,6 +638,18 @@ class Kinematics:
         """One driver through values (its model unit), the others held at their t = 0 value."""
         path = self._path(driver)
         return path.solve(_samples(values, "values"))[0]
+
+    def at(self, values: dict) -> KinematicsResult:
+        """One configuration (a result of one sample, variable "input" = 1): the drivers at
+        values ({driver: value}, model units; a driver not named holds its t = 0 value),
+        reached from the design position with every driver moving on a straight line, checked
+        between for dead centres as a motion of several drivers is (ToggleError)."""
+        cm = self.cm
+        goal = _time_schedule(self.model, cm)(np.zeros(1))[0][0]
+        for name, v in values.items():
+            k = cm.driver_names.index(self.model.check_driver(name))
+            goal[k] = real_number(v, f"drivers.{name}") * cm.driver_scale[k]
+        return _Path(self, None, goal).solve(np.array([0.0, 1.0]))[0].take(slice(1, 2))
 
     def chunks(self, values, driver: str | None = None, size: int = CHUNK):
         """Stream a run in pieces: yields a KinematicsResult per `size` samples.

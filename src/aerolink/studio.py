@@ -2,7 +2,8 @@
 
 :class:`Studio` holds one model file's editing session: the model as edited, an undo and
 redo history, the travel summary of :func:`aerolink.travel.travel` for the model as edited
-(and as opened, for the changes), and the linkage's pose at the drivers' slider values.
+(and as opened, for the changes), the views fitted to the linkage, its CAD solids
+(tessellated once) and the linkage's pose at the drivers' slider values.
 :func:`app` serves it with Starlette; :func:`serve` runs that on uvicorn (the optional extra
 ``pip install -e '.[studio]'``).
 
@@ -46,9 +47,10 @@ def _finite(x):
 
 
 class Studio:
-    """One model file's editing session (see the module docstring)."""
+    """One model file's editing session (see the module docstring); driver: the one whose
+    travel the summary and curves give (default: the model's only driver)."""
 
-    def __init__(self, path):
+    def __init__(self, path, driver: str | None = None):
         from .yamlio import _read, loads_text
 
         self.path = Path(path)
@@ -56,10 +58,18 @@ class Studio:
             raise ModelError("MODEL", "the studio edits a YAML model file (.yaml, .yml)")
         self.text = _read(self.path)
         model = loads_text(self.text, str(self.path), self.path.parent)
+        if driver is None and len(model.drivers) != 1:
+            raise ModelError("--driver", f"the model has {len(model.drivers)} drivers "
+                             f"({', '.join(model.drivers)}); name the one the summary travels")
+        self.driver = model.check_driver(driver) if driver is not None else next(iter(model.drivers))
         self.history = [model.to_dict()]
+        self.edits = [None]                 # the entry (kind, name) each history entry changed
         self.at = 0
         self._evals = {}                    # {id of a history entry: its evaluation}
-        self.values = {d: 0.0 for d in model.drivers}
+        # the sliders start where the drivers' motions start (t = 0)
+        self.values = {d: float(np.asarray(dr.motion.evaluate(np.zeros(1))[0]).ravel()[0])
+                       for d, dr in model.drivers.items()}
+        self.solids = _solids(model)
         self.opened = self._evaluate(self.history[0])
         if self.opened["error"] is not None:
             raise ModelError("MODEL", f"the studio needs a model that travels: {self.opened['error']['reason']}")
@@ -86,14 +96,16 @@ class Studio:
 
         try:
             model = model_from_dict(data, self.path.parent)
-            summary = _finite(travel(model).to_dict())
+            summary = _finite(travel(model, self.driver).to_dict())
             kin = Kinematics(model)
-            curves = _curves(kin, summary)
+            curves, X = _curves(kin, summary)
         except (ModelError, SolveError, AssemblyError) as e:
             where = getattr(e, "location", "") or getattr(e, "constraint", "") or ""
-            return {"model": None, "kin": None, "summary": None, "curves": None,
+            return {"model": None, "kin": None, "summary": None, "curves": None, "view": None,
                     "error": {"where": str(where), "reason": str(e)}}
-        return {"model": model, "kin": kin, "summary": summary, "curves": curves, "error": None}
+        view = _fitted(model, np.concatenate([X.reshape(-1, 3)] + [np.c_[m["x"], m["y"], m["z"]]
+                                                                   for m in self.solids["meshes"]]))
+        return {"model": model, "kin": kin, "summary": summary, "curves": curves, "view": view, "error": None}
 
     def edit(self, kind: str, name: str, axis: int, value: float) -> dict:
         """Set one coordinate (axis 0, 1, 2) of a point's ``at`` (kind "point") or of a body's
@@ -104,6 +116,8 @@ class Studio:
         value = float(value)
         if not math.isfinite(value):
             raise ModelError(f"{kind}.{name}", f"must be a finite number, got {value!r}")
+        if kind != "length" and axis not in (0, 1, 2):
+            raise ModelError(f"{kind}.{name}", f"axis must be 0, 1 or 2 (x, y, z), got {axis!r}")
         try:
             if kind == "point":
                 holder, key = data["points"][name]["at"], axis
@@ -121,6 +135,7 @@ class Studio:
         except (KeyError, IndexError, TypeError):
             raise ModelError(f"{kind}.{name}", "no such entry in the model") from None
         self.history = self.history[:self.at + 1] + [data]
+        self.edits = self.edits[:self.at + 1] + [(kind, name)]
         self.at += 1
         return self.state()
 
@@ -156,56 +171,123 @@ class Studio:
 
     # ---- what the page shows ---------------------------------------------------------------
     def state(self) -> dict:
+        """What the page shows: the summary (travel JSON) and curves of the model as edited and
+        the summary as opened, the error of an edit the linkage cannot take ("entry": the
+        [kind, name] of the edit that made it, "constraint": the one it names, if any), the
+        hard points, joint origins and axes, the rods ({name: {"length": the file's or None,
+        "design": the distance of its points}}), the drivers' sliders and the pose."""
         now = self._evaluate(self.data)
-        out = {"summary": now["summary"], "opened": self.opened["summary"], "error": now["error"],
-               "curves": now["curves"],
+        error = now["error"] and dict(now["error"], entry=self.edits[self.at])
+        points = {n: p["at"] for n, p in self.data["points"].items()}
+        rods = {}
+        for n, c in self.data.get("constraints", {}).items():
+            if c.get("type") == "rod":
+                a, b = (points.get(x) for x in c["between"])
+                design = None if a is None or b is None else math.dist(a, b)
+                rods[n] = {"length": c.get("length"), "design": design}
+        out = {"summary": now["summary"], "opened": self.opened["summary"], "error": error,
+               "curves": now["curves"], "view": now["view"] or self.opened["view"], "driver": self.driver,
                "can_undo": self.at > 0, "can_redo": self.at < len(self.history) - 1,
-               "points": {n: p["at"] for n, p in self.data["points"].items()},
+               "points": points,
                "joints": {b: {k: body["joint"][k] for k in ("origin", "axis") if k in body["joint"]}
                           for b, body in self.data["bodies"].items()},
-               "rods": {n: c.get("length") for n, c in self.data.get("constraints", {}).items()
-                        if c.get("type") == "rod"},
-               "drivers": {}, "pose": None}
+               "rods": rods, "drivers": {}, "pose": None}
         model = now["model"] or self.opened["model"]
-        for d in model.drivers:
-            ends = (now["summary"] or self.opened["summary"])["ends"] if len(model.drivers) == 1 else None
-            lo = ends["negative"]["value"] if ends else -30.0
-            hi = ends["positive"]["value"] if ends else 30.0
+        ends = (now["summary"] or self.opened["summary"])["ends"]
+        for d, dr in model.drivers.items():
+            if d == self.driver:
+                lo, hi = ends["negative"]["value"], ends["positive"]["value"]
+            else:                         # another driver: the values its motion takes, or a default reach
+                lo, hi = (float(np.ravel(v)[0]) for v in dr.motion.ranges(np.asarray(dr.motion.span(), dtype=float)))
+                if not hi > lo:
+                    half = SLIDER_LENGTH * model.size()
+                    if model.driver_is_angle(d):
+                        half = math.radians(SLIDER_ANGLE) if model.units.angle == "rad" else SLIDER_ANGLE
+                    lo, hi = lo - half, hi + half
             out["drivers"][d] = {"value": self.values[d], "min": lo, "max": hi, "unit": model.driver_unit(d)}
         if now["model"] is not None:
             out["pose"] = self._pose(now["kin"])
-        return out
+        return _finite(out)
 
     def _pose(self, kin) -> dict | None:
-        """{"points": {name: xyz}, "bodies": {body: [origin, point ...]}, "rods": {name: [a, b]}} at
-        the drivers' slider values (the first driver moved; None where it does not assemble)."""
+        """{"points": {name: xyz}, "bodies": {body: [origin, point ...]}, "rods": {name: [a, b]},
+        "frames": {body: R (row by row) + t}} at the drivers' slider values (frames of the bodies
+        with CAD solids; None where the linkage does not reach them)."""
         model = kin.model
-        driver = next(iter(model.drivers))
         try:
-            res = kin.sweep(driver, np.array([self.values[driver]]))
+            res = kin.at(self.values)
         except (SolveError, AssemblyError):
             return None
         X = {p: res.X[0, i].tolist() for i, p in enumerate(kin.cm.point_names)}
         R, t = kin.cm.frames(res.q * np.where(kin.cm.is_angle, model.angle_scale(), 1.0))[:2]
-        bodies = {}
+        bodies, frames = {}, {}
+        solid_owners = {s["body"] for s in self.solids["meshes"]}
         for i, b in enumerate(kin.cm.body_names):
+            if b in solid_owners:
+                frames[b] = R[0, i].ravel().tolist() + t[0, i].tolist()
             origin = getattr(model.bodies[b].joint, "origin", None)
             if origin is None:
                 continue
             o = (R[0, i] @ np.asarray(origin, float) + t[0, i]).tolist()
             bodies[b] = [o] + [X[p] for p, pt in model.points.items() if pt.body == b]
         rods = {n: [X[c.between[0]], X[c.between[1]]] for n, c in model.constraints.items() if c.type == "rod"}
-        return {"points": X, "bodies": bodies, "rods": rods}
+        return {"points": X, "bodies": bodies, "rods": rods, "frames": frames}
+
+
+SLIDER_ANGLE = 30.0
+SLIDER_LENGTH = 0.1
+"""A slider's reach each way for a driver other than the summary's whose motion stays put:
+SLIDER_ANGLE deg, SLIDER_LENGTH x the model's size."""
+
+
+def _solids(model) -> dict:
+    """The model's CAD solids for the 3-D view, tessellated once as the report's view is
+    (within its size limits; :func:`aerolink.report._solid_plan`): {"meshes": [{"body", "name",
+    "x", "y", "z" (model length, design position), "i", "j", "k"}], "note"}; none without
+    geometry, or without the CAD extra (the note says so)."""
+    if model.ground_geometry is None and all(b.geometry is None for b in model.bodies.values()):
+        return {"meshes": [], "note": ""}
+    from .report import _solid_plan
+
+    try:
+        pieces, note = _solid_plan(model, 0)
+    except ModelError as e:                   # the CAD extra missing, or a file gone since it was read
+        return {"meshes": [], "note": f"the 3-D view leaves out the CAD solids: {e}"}
+    meshes = [{"body": owner, "name": name, "x": V[:, 0].tolist(), "y": V[:, 1].tolist(), "z": V[:, 2].tolist(),
+               "i": F[:, 0].tolist(), "j": F[:, 1].tolist(), "k": F[:, 2].tolist()} for owner, name, V, F in pieces]
+    return {"meshes": meshes, "note": note}
 
 
 CURVE_SAMPLES = 121
 """Samples of the deflection and gearing curves over the travel (0 among them)."""
 
 
-def _curves(kin, summary: dict) -> dict:
-    """{"input": values, "deflection": {surface: ...}, "gearing": {surface: ...}} over the travel
-    of the summary's driver (its model unit; deflections in the angle unit, gearing per unit of
-    input), with the signs of the travel summary."""
+def _fitted(model, X) -> dict:
+    """The views fitted to the positions X (M, 3) as the report's are (aerolink.report): "scene",
+    plotly's 3-D scene layout (ranges, equal scales, a camera from above and across the longer
+    horizontal extent), and "plan": the unit vectors "right" and "down" of the screen looking down
+    the model's up (its screen's up is -down, as the report's plan view has it)."""
+    from .report import _box, _horizontal, _view
+
+    up = np.asarray(model.up, float) / np.linalg.norm(model.up)
+    lo, hi = _box(X)
+    a, b = _horizontal(up)
+    if np.abs(a) @ (hi - lo) > np.abs(b) @ (hi - lo):
+        a, b = b, a
+    scene: dict = {}
+    for key, v in _view(lo, hi, 0.8 * a + 0.45 * b + 0.5 * up, up).items():
+        *path, last = key.split(".")[1:]                # "scene.xaxis.range" -> scene["xaxis"]["range"]
+        d = scene
+        for part in path:
+            d = d.setdefault(part, {})
+        d[last] = v
+    return {"scene": scene, "plan": {"right": np.cross(up, a).tolist(), "down": a.tolist()}}  # the report's plan
+
+
+def _curves(kin, summary: dict) -> tuple[dict, np.ndarray]:
+    """({"input": values, "deflection": {surface: ...}, "gearing": {surface: ...}}, the point
+    positions (N, np, 3)) over the travel of the summary's driver (its model unit; deflections in
+    the angle unit, gearing per unit of input), with the signs of the travel summary."""
     from .statics import surface_signs
 
     model = kin.model
@@ -219,7 +301,7 @@ def _curves(kin, summary: dict) -> dict:
         j = kin.cm.coordinates.index(s.body)
         out["deflection"][name] = (signs[name] * res.q[:, j]).tolist()
         out["gearing"][name] = (signs[name] * res.qd[:, j]).tolist()
-    return _finite(out)
+    return _finite(out), res.X
 
 
 def app(studio: Studio, token: str, hosts=LOCAL_HOSTS):
@@ -258,6 +340,9 @@ def app(studio: Studio, token: str, hosts=LOCAL_HOSTS):
     async def state(request):
         return JSONResponse(studio.state())
 
+    async def solids(request):
+        return JSONResponse(studio.solids)
+
     async def post(request):
         try:
             body = json.loads(await request.body() or b"{}")
@@ -288,13 +373,14 @@ def app(studio: Studio, token: str, hosts=LOCAL_HOSTS):
         raise ModelError("request", f"unknown action {action!r}")
 
     return Starlette(routes=[Route("/", guarded(page)), Route("/plotly.min.js", guarded(script)),
-                             Route("/api/state", guarded(state)),
+                             Route("/api/state", guarded(state)), Route("/api/solids", guarded(solids)),
                              Route("/api/{action}", guarded(post), methods=["POST"])])
 
 
 def serve(path, port: int = 8050, open_browser: bool = True, host: str = "127.0.0.1",
-          allow_remote: bool = False, say=print) -> None:
-    """Run the studio of the model file at path until Ctrl-C."""
+          allow_remote: bool = False, say=print, driver: str | None = None) -> None:
+    """Run the studio of the model file at path (summary of `driver`, see :class:`Studio`)
+    until Ctrl-C."""
     try:
         import uvicorn
     except ImportError:
@@ -303,7 +389,7 @@ def serve(path, port: int = 8050, open_browser: bool = True, host: str = "127.0.
         raise ModelError("--host", "the studio serves 127.0.0.1 only; another address needs --allow-remote")
     if not (isinstance(port, int) and 0 <= port < 65536):
         raise ModelError("--port", f"must be a port number, got {port!r}")
-    studio = Studio(path)
+    studio = Studio(path, driver)
     token = secrets.token_urlsafe(24)
     url = f"http://{'127.0.0.1' if host in LOCAL_HOSTS else host}:{port}/?token={token}"
     if host not in LOCAL_HOSTS:
@@ -337,9 +423,9 @@ tr.bad { background: #fdd; } input.num { width: 7em; } .delta { color: #666; fon
 <div id="views2"><div id="deflection"></div><div id="gearing"></div></div>
 <p><button data-testid="undo" id="undo">Undo</button> <button data-testid="redo" id="redo">Redo</button>
 <button data-testid="save" id="save">Save</button> <span id="status"></span></p>
-<p id="error"></p>
-<h2>Summary</h2><div data-testid="summary" id="summary" data-json="null"></div>
-<h2>Hard points</h2><table id="points"><thead><tr><th>entry</th><th>x</th><th>y</th><th>z</th></tr></thead>
+<p id="error"></p><p id="note"></p>
+<h2>Summary</h2><p id="travelled"></p><div data-testid="summary" id="summary" data-json="null"></div>
+<h2>Hard points and rods</h2><table id="points"><thead><tr><th>entry</th><th>x</th><th>y</th><th>z</th><th></th></tr></thead>
 <tbody></tbody></table>
 <script>
 "use strict";
@@ -354,64 +440,99 @@ function el(tag, attrs, text) {
   return e;
 }
 const esc = s => String(s).replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;");   // for plotly's labels
-let built = false;
-function row(kind, name, label, xyz, errorWhere) {
+let built = false, solids = {meshes: [], note: ""};
+function row(kind, name, label, values, error, placeholder) {
+  // one hard point, joint origin or axis (x, y, z), or a rod's length; red with the reason
+  // where the last edit, or the constraint the error names, is this entry
   const tr = el("tr"); tr.appendChild(el("td", {}, label));
-  const bad = errorWhere && (errorWhere.includes(name));
+  const bad = error && ((error.entry && error.entry[0] === kind && error.entry[1] === name)
+                        || (kind === "length" && error.where === name));
   if (bad) tr.className = "bad";
-  xyz.forEach((v, i) => {
+  values.forEach((v, i) => {
     const td = el("td");
-    const input = el("input", {"class": "num", "type": "number", "step": "any",
-                               "data-testid": kind === "point" ? `point-${name}-${"xyz"[i]}` : `${kind}-${name}-${"xyz"[i]}`});
-    input.value = v;
-    input.addEventListener("change", () => api("api/edit", {kind: kind, name: name, axis: i,
-                                                             value: parseFloat(input.value)}).then(render));
+    const testid = kind === "length" ? `length-${name}` : `${kind}-${name}-${"xyz"[i]}`;
+    const input = el("input", {"class": "num", "type": "number", "step": "any", "data-testid": testid});
+    if (v !== null && v !== undefined) input.value = v;
+    if (placeholder) input.placeholder = placeholder;
+    input.addEventListener("change", () => {
+      const x = parseFloat(input.value);
+      if (Number.isFinite(x)) api("api/edit", {kind: kind, name: name, axis: i, value: x}).then(render);
+    });
     td.appendChild(input); tr.appendChild(td);
   });
+  for (let i = values.length; i < 3; i++) tr.appendChild(el("td"));
+  tr.appendChild(el("td", {"class": "reason"}, bad ? error.reason : ""));
   return tr;
+}
+const shown = v => typeof v === "number" ? Number(v).toPrecision(6) : (v === null ? "-" : String(v));
+function line(t, label, v, o) {
+  // a number of the summary, and beside it its change since the file was opened
+  const tr = el("tr"); tr.appendChild(el("td", {}, label)); tr.appendChild(el("td", {}, shown(v)));
+  const d = typeof v === "number" && typeof o === "number" ? v - o : null;
+  tr.appendChild(el("td", {"class": "delta"}, d === null ? "" : "(" + (d >= 0 ? "+" : "") + d.toPrecision(3) + ")"));
+  t.appendChild(tr);
 }
 function summaryView(s, opened) {
   const box = document.getElementById("summary");
   box.replaceChildren();
   box.setAttribute("data-json", JSON.stringify(s));
   if (!s) return;
-  const t = el("table");
-  for (const [surf, r] of Object.entries(s.surfaces || {})) {
-    for (const key of ["deflection_at_negative", "deflection_at_positive", "gearing_neutral", "differential",
-                       "te_travel_up", "te_travel_down"]) {
-      const tr = el("tr");
-      tr.appendChild(el("td", {}, `${surf} ${key}`));
-      const v = r[key];
-      tr.appendChild(el("td", {}, v === null || v === undefined ? "-" : Number(v).toPrecision(6)));
-      const o = opened && opened.surfaces && opened.surfaces[surf] ? opened.surfaces[surf][key] : null;
-      tr.appendChild(el("td", {"class": "delta"}, (v !== null && o !== null && v !== undefined && o !== undefined)
-                                                  ? "(" + (v - o >= 0 ? "+" : "") + (v - o).toPrecision(3) + ")" : ""));
-      t.appendChild(tr);
-    }
+  const t = el("table"), o = opened || {};
+  for (const side of ["negative", "positive"]) {
+    const e = s.ends[side];
+    line(t, `${s.driver} ${side} end (${s.unit}; ${e.stop})`, e.value, o.ends ? o.ends[side].value : null);
   }
-  for (const [rod, r] of Object.entries(s.rods || {})) {
-    const tr = el("tr"); tr.appendChild(el("td", {}, `${rod} transmission angle min`));
-    tr.appendChild(el("td", {}, r.transmission_min === null ? "-" : Number(r.transmission_min).toPrecision(4)));
-    t.appendChild(tr);
+  for (const section of ["surfaces", "rods", "cables"]) {
+    for (const [name, r] of Object.entries(s[section] || {})) {
+      const before = (o[section] || {})[name] || {};
+      for (const [key, v] of Object.entries(r)) if (typeof v === "number" || v === null) line(t, `${name} ${key}`, v, before[key]);
+    }
   }
   box.appendChild(t);
   for (const w of s.warnings || []) box.appendChild(el("p", {}, "warning: " + w));
 }
-function views(pose) {
+function solidTraces(frames) {
+  // the CAD solids at the pose: R v + t of their body (the ground's stay put)
+  return solids.meshes.map(m => {
+    const f = frames[m.body] || [1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0];
+    const x = [], y = [], z = [];
+    for (let n = 0; n < m.x.length; n++) {
+      const a = m.x[n], b = m.y[n], c = m.z[n];
+      x.push(f[0] * a + f[1] * b + f[2] * c + f[9]);
+      y.push(f[3] * a + f[4] * b + f[5] * c + f[10]);
+      z.push(f[6] * a + f[7] * b + f[8] * c + f[11]);
+    }
+    return {type: "mesh3d", x: x, y: y, z: z, i: m.i, j: m.j, k: m.k, name: esc(m.body + " " + m.name),
+            body: m.body, opacity: 0.5, flatshading: true, hoverinfo: "name"};
+  });
+}
+const palette = ["#636efa", "#EF553B", "#00cc96", "#ab63fa", "#FFA15A", "#19d3f3", "#FF6692", "#B6E880",
+                 "#FF97FF", "#FECB52"];                                     // plotly's own colours
+function views(pose, view) {
   if (!pose) return;
-  const traces = [];
+  const traces = [], colour = {};
+  Object.keys(pose.bodies).forEach((b, n) => { colour[b] = palette[n % palette.length]; });
   for (const [b, pts] of Object.entries(pose.bodies)) {
     const xs = [], ys = [], zs = [];
     pts.slice(1).forEach(p => { xs.push(pts[0][0], p[0], null); ys.push(pts[0][1], p[1], null); zs.push(pts[0][2], p[2], null); });
-    traces.push({type: "scatter3d", mode: "lines+markers", name: esc(b), x: xs, y: ys, z: zs});
+    traces.push({type: "scatter3d", mode: "lines+markers", name: esc(b), x: xs, y: ys, z: zs,
+                 line: {color: colour[b], width: 4}, marker: {color: colour[b], size: 3}});
   }
   for (const [r, ab] of Object.entries(pose.rods)) {
     traces.push({type: "scatter3d", mode: "lines", name: esc(r), x: [ab[0][0], ab[1][0]], y: [ab[0][1], ab[1][1]],
-                 z: [ab[0][2], ab[1][2]], line: {dash: "dash"}});
+                 z: [ab[0][2], ab[1][2]], line: {dash: "dash", color: "#444"}});
   }
-  Plotly.react("view3d", traces, {margin: {l: 0, r: 0, t: 20, b: 0}, scene: {aspectmode: "data"}, showlegend: false});
-  const plan = traces.map(t => ({type: "scatter", mode: t.mode, name: t.name, x: t.x, y: t.y, line: t.line}));
-  Plotly.react("plan", plan, {margin: {t: 20}, yaxis: {scaleanchor: "x"}, showlegend: false});
+  const meshes = solidTraces(pose.frames).map(t => Object.assign(t, {color: colour[t.body] || "gray"}));
+  Plotly.react("view3d", traces.concat(meshes), {margin: {l: 0, r: 0, t: 20, b: 0}, scene: view.scene,
+                                                 showlegend: false, uirevision: "keep"});
+  // the plan view: looking down the model's up, the longer horizontal extent across
+  const r = view.plan.right, d = view.plan.down;
+  const on = (t, u) => t.x.map((_, n) => t.x[n] === null ? null : u[0] * t.x[n] + u[1] * t.y[n] + u[2] * t.z[n]);
+  const plan = traces.map(t => Object.assign({type: "scatter", mode: t.mode, name: t.name, x: on(t, r),
+                                               y: on(t, d).map(v => v === null ? null : -v), line: t.line},
+                                              t.marker ? {marker: t.marker} : {}));
+  Plotly.react("plan", plan, {margin: {t: 20}, yaxis: {scaleanchor: "x"}, showlegend: false, uirevision: "keep",
+                              title: {text: "plan view"}});
 }
 function curves(c) {
   if (!c) return;
@@ -435,19 +556,26 @@ function render(st) {
       lab.appendChild(input); sl.appendChild(lab);
     }
     built = true;
+    const others = Object.keys(st.drivers).filter(d => d !== st.driver);
+    document.getElementById("travelled").textContent = `the travel of ${st.driver}` +
+      (others.length ? `, with ${others.join(", ")} at their t = 0 values (the sliders move the views only)` : "");
   }
   const body = document.querySelector("#points tbody");
   body.replaceChildren();
-  const where = st.error ? st.error.where + " " + st.error.reason : "";
-  for (const [n, xyz] of Object.entries(st.points)) body.appendChild(row("point", n, n, xyz, where));
+  for (const [n, xyz] of Object.entries(st.points)) body.appendChild(row("point", n, n, xyz, st.error));
   for (const [b, j] of Object.entries(st.joints)) {
-    if (j.origin) body.appendChild(row("origin", b, `${b} origin`, j.origin, where));
-    if (j.axis) body.appendChild(row("axis", b, `${b} axis`, j.axis, where));
+    if (j.origin) body.appendChild(row("origin", b, `${b} origin`, j.origin, st.error));
+    if (j.axis) body.appendChild(row("axis", b, `${b} axis (vector)`, j.axis, st.error));
+  }
+  for (const [r, v] of Object.entries(st.rods)) {
+    // a rod without a length in the file has the design distance of its points (the placeholder)
+    body.appendChild(row("length", r, `rod ${r} length${v.length === null ? " (design)" : ""}`, [v.length], st.error,
+                         v.design === null ? "" : Number(v.design).toPrecision(7)));
   }
   document.getElementById("undo").disabled = !st.can_undo;
   document.getElementById("redo").disabled = !st.can_redo;
   summaryView(st.summary, st.opened);
-  views(st.pose);
+  views(st.pose, st.view);
   curves(st.curves);
 }
 document.getElementById("undo").onclick = () => api("api/undo", {}).then(render);
@@ -457,7 +585,11 @@ document.getElementById("save").onclick = () => api("api/save", {}).then(st => {
   if (st.points) render(st);
 });
 const plotlyScript = el("script", {"src": "plotly.min.js?token=" + encodeURIComponent(token)});
-plotlyScript.onload = () => api("api/state").then(render);           // (every request carries the token)
+plotlyScript.onload = () => api("api/solids").then(s => {            // (every request carries the token)
+  solids = s;
+  document.getElementById("note").textContent = s.note;
+  return api("api/state").then(render);
+});
 document.head.appendChild(plotlyScript);
 </script></body></html>
 """
