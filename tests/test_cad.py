@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 import aerolink as al
 from aerolink import cad
@@ -385,3 +386,37 @@ def test_convert_writes_geometry_files_relative_to_the_output(tmp_path):
         line.split("file: ")[1].startswith("/") for line in text.splitlines() if "file: " in line)
     again, first = al.load(out), al.load(ROOT / "examples" / "aileron_cad" / "aileron_cad.yaml")
     assert again.bodies["stick"].mass == first.bodies["stick"].mass
+    # the solids' mass properties are not written as if given: the density gives them again
+    assert "mass" not in yaml.safe_load(text)["bodies"]["stick"]
+    assert again.mass_report()["stick"]["source"].startswith("solids stick of parts.step")
+
+
+def test_the_fitted_example_differs_in_the_moved_numbers_only(tmp_path, capsys, monkeypatch):
+    # written into another folder, from a third working folder: F and C back on their bores
+    # (their lines only, comments kept), the geometry files relative to the new folder
+    example = ROOT / "examples" / "aileron_cad" / "aileron_cad.yaml"
+    (tmp_path / "out").mkdir()
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "out" / "fitted.yaml"
+    assert main(["cad", "fit", str(example), "-o", str(out)]) == 0
+    changed = [(a, b) for a, b in zip(example.read_text().splitlines(), out.read_text().splitlines()) if a != b]
+    assert len(example.read_text().splitlines()) == len(out.read_text().splitlines())
+    moved = [b for a, b in changed if "file: " not in a]
+    assert [line.split(":")[0].strip() for line in moved] == ["F", "C"]
+    assert "[80.0, 0, 100.0]" in moved[0] and "[-51.423, 2561.284, -120]" in moved[1]
+    assert all("# " in b for b in moved)                                          # the comments kept
+    for a, b in changed:
+        if "file: " in a:
+            assert a.replace("file: parts.step", "file: " + os.path.relpath(example.parent / "parts.step", out.parent)) == b
+
+
+def test_rig_of_a_cad_model_into_another_folder(tmp_path, capsys, monkeypatch):
+    # the rigged file keeps its geometry (relative to where it goes) and its masses from the solids
+    example = ROOT / "examples" / "aileron_cad" / "aileron_cad.yaml"
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "rigged.yaml"
+    assert main(["rig", str(example), "--hold", "aileron_r=2", "--adjust", "CD", "-o", str(out)]) == 0
+    rigged = al.load(out)
+    assert rigged.mass_report()["stick"]["source"].startswith("solids stick of parts.step")
+    assert "mass" not in yaml.safe_load(out.read_text())["bodies"]["stick"]
+    assert al.Kinematics(rigged).sweep("roll_input", [0.0]).coordinate("aileron_r")[0] == pytest.approx(2.0, abs=1e-9)

@@ -125,6 +125,12 @@ def test_an_edit_that_cannot_assemble_shows_its_reason(seed):
                                                              "value": 1.0})
     assert bad.status_code == 400 and "no such entry" in bad.json()["error"]["reason"]
     assert c.post("/api/edit", params={"token": TOKEN}, content=b"not json").status_code == 400
+    for body in (b'{"kind": "point", "name": "C", "axis": 1e400, "value": 1}',
+                 b'{"kind": "point", "name": "C", "axis": 0, "value": NaN}',
+                 b'{"driver": "roll_input", "value": Infinity}'):
+        action = "move" if b"driver" in body else "edit"
+        assert c.post(f"/api/{action}", params={"token": TOKEN}, content=body).status_code == 400, body
+    assert c.get("/api/state", params={"token": TOKEN}).json()["summary"] == good["summary"]
 
 
 def test_the_page_loads_plotly_locally_and_sets_file_text_as_text():
@@ -180,3 +186,20 @@ def test_the_cad_solids_move_with_their_bodies():
     R = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
     np.testing.assert_allclose(f[:9].reshape(3, 3), R, atol=1e-12)
     np.testing.assert_allclose(f[9:], 0.0, atol=1e-9)
+
+
+def test_save_of_a_cad_model_from_another_working_folder(tmp_path, monkeypatch):
+    # the geometry files are the model file's, not the working folder's; the masses the solids
+    # give are not written into the file
+    pytest.importorskip("OCP", reason="the CAD extra is not installed")
+    folder = tmp_path / "cad"
+    shutil.copytree(ROOT / "examples" / "aileron_cad", folder)
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    path = folder / "aileron_cad.yaml"
+    before = path.read_text()
+    c = TestClient(app(Studio(path), TOKEN), base_url="http://127.0.0.1:8050")
+    c.post("/api/edit", params={"token": TOKEN}, json={"kind": "point", "name": "F", "axis": 0, "value": 80.0})
+    assert c.post("/api/save", params={"token": TOKEN}, json={}).status_code == 200
+    changed = [(a, b) for a, b in zip(before.splitlines(), path.read_text().splitlines()) if a != b]
+    assert len(changed) == 1 and changed[0][1].strip().startswith("F:") and "[80.0, 0, 99.7]" in changed[0][1]

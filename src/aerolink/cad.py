@@ -29,6 +29,7 @@ ModelError naming that command.
 """
 from __future__ import annotations
 
+import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -69,6 +70,17 @@ class Solid:
     index: int
     name: str
     shape: object = field(repr=False, compare=False)
+
+    @functools.cached_property
+    def volume_integrals(self) -> tuple:
+        """(volume mm^3, centroid mm (3,), the volume's inertia tensor about it mm^5 (3, 3)):
+        OpenCASCADE's integrals over the B-rep, once per solid."""
+        occ = _occ("geometry")
+        props = occ["GProp"].GProp_GProps()
+        occ["BRepGProp"].BRepGProp.VolumeProperties_s(self.shape, props)
+        M = props.MatrixOfInertia()
+        return (props.Mass(), np.array(props.CentreOfMass().Coord()),
+                np.array([[M.Value(i, j) for j in (1, 2, 3)] for i in (1, 2, 3)]))
 
 
 @dataclass(frozen=True)
@@ -285,17 +297,11 @@ def holes(step: StepFile, tol: float = 1e-9) -> list:
 def mass_properties(solids, density: float, mm: float) -> tuple[float, np.ndarray, np.ndarray]:
     """(mass, centre of mass (3,), inertia tensor (3, 3) about it, global axes) of solids of
     one density (model mass per model length^3); mm: millimetres per model length."""
-    occ = _occ("geometry")
     parts = []
     s = 1.0 / mm                                    # model lengths per mm
     for solid in solids:
-        props = occ["GProp"].GProp_GProps()
-        occ["BRepGProp"].BRepGProp.VolumeProperties_s(solid.shape, props)
-        v = props.Mass() * s ** 3
-        c = np.array(props.CentreOfMass().Coord()) * s
-        M = props.MatrixOfInertia()
-        J = np.array([[M.Value(i, j) for j in (1, 2, 3)] for i in (1, 2, 3)]) * s ** 5
-        parts.append((density * v, c, density * J))
+        v, c, J = solid.volume_integrals
+        parts.append((density * v * s ** 3, c * s, density * J * s ** 5))
     mass = sum(m for m, _, _ in parts)
     if not mass > 0.0:
         raise ModelError("geometry", "the solids have no volume")

@@ -1,24 +1,22 @@
 """Hard points from CAD: snap a model's points, joint origins and joint axes to the bores
 and pins of its bodies' solids (:func:`aerolink.cad.holes`), keeping the file's comments
-and layout (ruamel.yaml's round trip).
+and layout (:func:`aerolink.yamlio.update_text`).
 
 - A point of a body (or of the ground) moves to the centre of the nearest bore or pin of
   that body's solids (the ground's: ``ground_geometry``), if that centre is within the
-  tolerance (model length).
+  tolerance (model length; default 1 mm).
 - A joint origin moves the same way, among the solids of its body and of its parent.
 - A joint axis turns to the axis of the bore its origin moved to (a unit vector, its sign
   kept), if the two are within :data:`AXIS_DEG`.
 - Anything with no bore in range is reported and left as it is.
 
-Only the numbers of the entries that move change in the text (and a geometry file's
-relative path, where the fitted file goes to another folder).
+Only the numbers of the entries that move (by more than 1e-12 of the model's size) change
+in the text, written to that resolution (and a geometry file's relative path, where the
+fitted file goes to another folder).
 """
 from __future__ import annotations
 
-import io
-import os
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -64,24 +62,31 @@ def _nearest(x, bores, tol):
     return best
 
 
-def _number(v: float) -> float:
-    """A coordinate as written: ten significant digits (CAD's last digits are noise)."""
-    return float(f"{v:.10g}")
+def _resolution(model) -> float:
+    """The absolute resolution (model length) a fitted coordinate is written to: 1e-12 of the
+    model's size, rounded down to a power of ten (CAD's noise on a zero, 1e-27, becomes 0)."""
+    return 10.0 ** (np.floor(np.log10(model.size())) - 12)
 
 
-def fit(model, text: str, tolerance: float = 1.0, source=None, target=None) -> tuple[str, list]:
-    """(the model file's text with the snapped values, [Move]) for the model read from text;
-    written to the folder target from the folder source, a geometry file given relative to
-    source is given relative to target."""
-    from ruamel.yaml import YAML
+def _number(v: float, res: float) -> float:
+    """A coordinate as written: to the resolution res, then twelve significant digits."""
+    return float(f"{round(v / res) * res:.12g}")
 
+
+def fit(model, text: str, tolerance: float | None = None, source=None, target=None) -> tuple[str, list]:
+    """(the model file's text with the snapped values, [Move]) for the model read from text
+    (tolerance: model length, default 1 mm); written to the folder target from the folder
+    source (the text's own, default the working folder): a geometry file given relative to
+    source is then given relative to target (:func:`aerolink.yamlio.update_text`)."""
+    from .model import model_from_dict
+    from .yamlio import update_text
+
+    mm = LENGTH_UNITS[model.units.length] * 1e3
+    tolerance = 1.0 / mm if tolerance is None else tolerance
     if not tolerance > 0:
         raise ModelError("--tolerance", f"must be a positive length, got {tolerance!r}")
-    yaml = YAML(typ="rt")
-    yaml.preserve_quotes = True
-    yaml.width = 4096
-    data = yaml.load(text)
-    mm = LENGTH_UNITS[model.units.length] * 1e3
+    data = model.to_dict()
+    res = _resolution(model)
     cache = {}
 
     def bores(owner):
@@ -91,9 +96,9 @@ def fit(model, text: str, tolerance: float = 1.0, source=None, target=None) -> t
 
     moves = []
 
-    def put(seq, values):
-        for i, v in enumerate(values):
-            seq[i] = _number(v)
+    def put(seq, values, moved):
+        if moved > res:                 # an entry already on its bore keeps its text
+            seq[:] = [_number(v, res) for v in values]
 
     for name, p in model.points.items():
         hit = _nearest(np.array(p.at), bores(p.body), tolerance)
@@ -101,7 +106,7 @@ def fit(model, text: str, tolerance: float = 1.0, source=None, target=None) -> t
         if hit is None:
             moves.append(Move(where, None, f"no bore within {tolerance:g}"))
             continue
-        put(data["points"][name]["at"], hit[1][0])
+        put(data["points"][name]["at"], hit[1][0], hit[0])
         moves.append(Move(where, hit[0], hit[1][3]))
     for name, body in model.bodies.items():
         joint = body.joint
@@ -113,7 +118,7 @@ def fit(model, text: str, tolerance: float = 1.0, source=None, target=None) -> t
         if hit is None:
             moves.append(Move(where, None, f"no bore within {tolerance:g}"))
             continue
-        put(data["bodies"][name]["joint"]["origin"], hit[1][0])
+        put(data["bodies"][name]["joint"]["origin"], hit[1][0], hit[0])
         moves.append(Move(where, hit[0], hit[1][3]))
         axis = getattr(joint, "axis", None)
         if axis is None:
@@ -125,16 +130,6 @@ def fit(model, text: str, tolerance: float = 1.0, source=None, target=None) -> t
         if angle > AXIS_DEG:
             moves.append(Move(where, None, f"the bore's axis is {angle:.3g} deg away (more than {AXIS_DEG:g})"))
             continue
-        if angle > 0.0:
-            put(data["bodies"][name]["joint"]["axis"], v)
+        put(data["bodies"][name]["joint"]["axis"], v, np.radians(angle) * model.size())
         moves.append(Move(where, angle, hit[1][3]))
-    if source is not None and target is not None and Path(source).resolve() != Path(target).resolve():
-        entries = [(data["bodies"][b], "geometry") for b in model.bodies if model.bodies[b].geometry is not None]
-        entries += [(data, "ground_geometry")] if model.ground_geometry is not None else []
-        for holder, key in entries:
-            file = holder[key]["file"]
-            if not Path(file).is_absolute():
-                holder[key]["file"] = os.path.relpath(Path(source, file).resolve(), Path(target).resolve())
-    out = io.StringIO()
-    yaml.dump(data, out)
-    return out.getvalue(), moves
+    return update_text(text, model_from_dict(data), source, target), moves

@@ -181,8 +181,8 @@ def _parser() -> argparse.ArgumentParser:
     cf.add_argument("model", help="model file (YAML)")
     cf.add_argument("-o", "--output", required=True, metavar="FITTED.yaml",
                     help="the fitted model, comments and layout kept; written whole or not at all")
-    cf.add_argument("--tolerance", type=_finite, default=1.0, metavar="LENGTH",
-                    help="the farthest a point may move, model length (default 1.0)")
+    cf.add_argument("--tolerance", type=_finite, default=None, metavar="LENGTH",
+                    help="the farthest a point may move, model length (default 1 mm)")
     cf.set_defaults(func=_run_cad_fit)
     ce = cad.add_parser("export", help="the linkage as a STEP assembly: a solid per body, at the design position "
                                        "or at an input")
@@ -590,7 +590,7 @@ def _run_optimize(args, model, session) -> int:
 
     output = session.file(args.output, "--output", {"yaml", "yml"})
     res = optimize(model, load_opt(args.opt))
-    write_text(output, _rewritten(args.model, res.model))
+    write_text(output, _rewritten(args.model, res.model, output))
     session.say(json.dumps(res.to_dict(), indent=2) if args.json else
                 "\n".join([f"{'converged' if res.success else 'not converged'}: {res.message}"]
                           + [f"{k} = {v:.6g}" for k, v in res.values.items()]
@@ -802,7 +802,7 @@ def _run_rig(args, model, session) -> int:
             raise ModelError("--hold", f"expected BODY=VALUE with a finite value, got {item!r}")
     res = rig(model, hold, [r.strip() for r in args.adjust.split(",") if r.strip()])
     if output:
-        write_text(output, _rewritten(args.model, res.model))
+        write_text(output, _rewritten(args.model, res.model, output))
     if args.json:
         session.say(json.dumps(res.to_dict(), indent=2))
     else:
@@ -811,12 +811,12 @@ def _run_rig(args, model, session) -> int:
     return 0
 
 
-def _rewritten(path: str, model) -> str:
+def _rewritten(path: str, model, output) -> str:
     """The model file's own text with the values that differ in `model` written
-    into it: comments and layout kept."""
+    into it, for the file output: comments and layout kept, geometry files relative to it."""
     from .yamlio import update_text
 
-    return update_text(Path(path).read_text(encoding="utf-8"), model)
+    return update_text(Path(path).read_text(encoding="utf-8"), model, Path(path).parent, Path(output).parent)
 
 
 def _sweep_values(args, model, command: str) -> np.ndarray:

@@ -395,9 +395,19 @@ class Model(Strict):
                          "inertia": list(b.inertia) if b.inertia is not None else None, "source": source}
         return out
 
+    def mass_from_solids(self, body: str) -> bool:
+        """True where the body's mass properties came from its solids (aerolink.cad), not the file."""
+        return self._mass_sources.get(body, "").startswith("solids ")
+
     def to_dict(self) -> dict[str, Any]:
-        """Plain data, as in a model file (round-trips through :func:`model_from_dict`)."""
-        return _plain(self.model_dump(by_alias=True, exclude_none=True))
+        """Plain data, as in a model file (round-trips through :func:`model_from_dict`): without
+        the mass properties a body's solids gave (its geometry's density gives them again)."""
+        data = _plain(self.model_dump(by_alias=True, exclude_none=True))
+        for b in self._mass_sources:
+            if self.mass_from_solids(b):
+                for key in ("mass", "com", "inertia"):
+                    data["bodies"][b].pop(key, None)
+        return data
 
 
 def _plain(v):

@@ -151,6 +151,8 @@ class Studio:
         """A driver's slider to value (its model unit): the pose of the state."""
         if driver not in self.values:
             raise ModelError("driver", f"unknown driver {driver!r}")
+        if not math.isfinite(float(value)):
+            raise ModelError(f"drivers.{driver}", f"must be a finite number, got {value!r}")
         self.values[driver] = float(value)
         return self.state()
 
@@ -163,7 +165,7 @@ class Studio:
         now = self._evaluate(self.data)
         if now["error"] is not None:
             raise ModelError(now["error"]["where"] or "model", f"not saved: {now['error']['reason']}")
-        text = update_text(self.text, now["model"])
+        text = update_text(self.text, now["model"], self.path.parent)
         shutil.copy2(self.path, self.path.with_name(self.path.name + ".bak"))
         write_text(self.path, text)
         self.text = text
@@ -344,17 +346,20 @@ def app(studio: Studio, token: str, hosts=LOCAL_HOSTS):
         return JSONResponse(studio.solids)
 
     async def post(request):
+        def constant(name):                 # NaN, Infinity: JSON has no such numbers
+            raise ValueError(name)
+
         try:
-            body = json.loads(await request.body() or b"{}")
+            body = json.loads(await request.body() or b"{}", parse_constant=constant)
         except ValueError:
-            raise ModelError("request", "the body is not JSON") from None
+            raise ModelError("request", "the body is not JSON (with finite numbers)") from None
         if not isinstance(body, dict):
             raise ModelError("request", "the body must be a JSON object")
         action = request.path_params["action"]
         if action == "edit":
             try:
                 args = str(body["kind"]), str(body["name"]), int(body.get("axis", 0)), float(body["value"])
-            except (KeyError, TypeError, ValueError):
+            except (KeyError, TypeError, ValueError, OverflowError):
                 raise ModelError("request", "an edit needs kind, name, axis and a number value") from None
             return JSONResponse(studio.edit(*args))
         if action == "move":

@@ -287,23 +287,30 @@ def load_validated(path: str | os.PathLike, schema):
         raise _located(error_from_validation(e), node, source) from None
 
 
-def dumps(model: Model, folder=None) -> str:
-    """YAML text of a model; ``loads_text(dumps(m)) == m``.  folder: where the text will be
-    written; geometry files are then given relative to it (a model read from a file holds
-    them absolute)."""
+def written(model: Model, folder=None) -> dict:
+    """The plain data of a model as a file in `folder` holds it (:meth:`Model.to_dict`), its
+    geometry files relative to folder (a model read from a file holds them absolute; folder
+    None: as they are)."""
     data = model.to_dict()
     if folder is not None:
-        entries = [b.get("geometry") for b in data["bodies"].values()] + [data.get("ground_geometry")]
-        for g in entries:
+        for g in [b.get("geometry") for b in data["bodies"].values()] + [data.get("ground_geometry")]:
             if g is not None and Path(g["file"]).is_absolute():
                 g["file"] = Path(os.path.relpath(g["file"], Path(folder).resolve())).as_posix()
-    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+    return data
+
+
+def dumps(model: Model, folder=None) -> str:
+    """YAML text of a model (:func:`written` for the folder it goes to); ``loads_text(dumps(m))
+    == m``."""
+    return yaml.safe_dump(written(model, folder), sort_keys=False, default_flow_style=None)
 
 
 # ---- writing a changed model back into its file ----------------------------------------------
 
-def update_text(text: str, model: Model) -> str:
-    """The model file `text` rewritten to hold `model`, keeping its comments.
+def update_text(text: str, model: Model, base=None, folder=None) -> str:
+    """The model file `text` rewritten to hold `model`, keeping its comments; base: the folder
+    the text's geometry files are relative to (its file's; default the working folder), folder:
+    the one the result goes to (default base), the geometry files then relative to it.
 
     Only the values that differ between the model `text` describes and `model`
     are written (changed leaves and lists, new keys, keys that are gone); the rest
@@ -322,8 +329,8 @@ def update_text(text: str, model: Model) -> str:
     ModelError
         When `text` is not a valid model.
     """
-    old = loads_text(text).to_dict()
-    new = model.to_dict()
+    old = written(loads_text(text, base=base), base)
+    new = written(model, base if folder is None else folder)
     edited = _edit_in_place(text, old, new)
     return edited if edited is not None else _round_trip(text, old, new)
 
