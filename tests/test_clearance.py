@@ -7,6 +7,7 @@ A plate [0, L] x [0, w] x [0, h] turns about the z axis through the origin: its 
   block's face.
 - A block at X < r: interference, over the samples where a corner of the plate reaches
   x >= X (the plate is convex: its largest x is at a corner), exactly those samples.
+- The plate wholly inside a large block (no surfaces meet): interference over the whole sweep.
 - A second plate held by its own driver: three pairs, the held plate's distance to the block
   constant and equal to its own closed form.
 - In a model in metres the distance comes out in metres; fewer than two bodies with geometry,
@@ -88,6 +89,23 @@ def test_an_overlap_is_flagged_over_the_right_range(tmp_path, capsys):
     assert pair["overlap"] == [[pytest.approx(inside.min(), abs=1e-9), pytest.approx(inside.max(), abs=1e-9)]]
     assert main(["clearance", str(path), "--driver", "turn", "--from", "-40", "--to", "40", "--steps", "801"]) == 0
     assert "INTERFERENCE over" in capsys.readouterr().out
+
+
+def test_a_solid_inside_another_is_interference(tmp_path, capsys):
+    # the plate (reaching r = 102 from the axis, z in [0, 5]) turns inside a block 600 x 600 x 100
+    # about the axis: the surfaces never meet, but the plate is within the block at every angle
+    path = model_file(tmp_path, 130.0)
+
+    def parts(occ, s):
+        occ.addBox(0, 0, 0, L, W, H)
+        occ.addBox(-300, -300, -50, 600, 600, 100)
+
+    stepfiles.write(tmp_path / "parts.step", parts, ["plate", "block"])
+    assert main(["clearance", str(path), "--driver", "turn", "--from", "-30", "--to", "30", "--steps", "61",
+                 "--json"]) == 0
+    (pair,) = json.loads(capsys.readouterr().out)["pairs"]
+    assert pair["interference"] and pair["min_distance"] == 0.0
+    assert pair["overlap"] == [[-30.0, 30.0]]
 
 
 def test_every_pair_of_owners_is_measured(tmp_path):

@@ -20,9 +20,10 @@ OpenCASCADE's answers are checked (its two points on their shapes, their distanc
 value): OCCT 7.8 can report 0 between faces far apart.  Where the check fails the distance
 is that of the meshes' vertices to the other shape, within the meshes' deflection.
 
-Interference: an exact distance of 0 (touching or overlapping, or one solid inside the
-other), looked for at every sample whose meshes come within the slack; the ranges of input
-where it holds are given at the sweep's resolution.
+Interference: an exact distance of 0 (touching or overlapping), looked for at every sample
+whose meshes come within the slack, or a solid inside the other (a point of it classified
+inside, at every sample whose hulls come within the slack); the ranges of input where it holds
+are given at the sweep's resolution.
 """
 from __future__ import annotations
 
@@ -97,16 +98,20 @@ class _Owner:
 
         from .cad import tessellate
 
+        self.solids = [s.shape for s in solids]
         verts, faces, n, slack = [], [], 0, 0.0
+        self.boxes = []                     # each solid's bounding box (mm, design position)
         for s in solids:
             bs = Bnd_Box()
             BRepBndLib.Add_s(s.shape, bs)
+            self.boxes.append((np.array(bs.CornerMin().Coord()), np.array(bs.CornerMax().Coord())))
             size = float(np.linalg.norm(np.array(bs.CornerMax().Coord()) - bs.CornerMin().Coord())) or 1.0
             V, F = tessellate([s.shape], DEFLECTION * size)
             verts.append(V)
             faces.append(F + n)
             n += len(V)
             slack = max(slack, DEFLECTION * size)
+        self.probes = [v[0] for v in verts]  # a point on each solid (mm, design position)
         V, F = np.concatenate(verts), np.concatenate(faces)
         if not len(F):
             raise ModelError(name, "its solids give no surface mesh")
@@ -118,6 +123,26 @@ class _Owner:
         self.bvh.buildConvexHull(False, "Qt")        # (qhull: the true hull, so that its distance is a lower bound)
         self.hull = self.bvh.convex         # the mesh's convex hull: a first, cheap bound
         self.slack = slack                  # the mesh is within this of the B-rep (mm)
+
+
+def _within(a, b, Ra, ta, Rb, tb):
+    """A point (global, mm) of a solid of one owner that lies inside a solid of the other, or
+    None.  Where the two surfaces do not meet, a solid is either wholly inside the other or
+    wholly outside it, so one point of each solid tells (OpenCASCADE's classifier, the point
+    taken into the other's design position)."""
+    from OCP.BRepClass3d import BRepClass3d_SolidClassifier
+    from OCP.gp import gp_Pnt
+    from OCP.TopAbs import TopAbs_IN
+
+    for one, other, R1, t1, R2, t2 in ((a, b, Ra, ta, Rb, tb), (b, a, Rb, tb, Ra, ta)):
+        for v in one.probes:
+            x = R1 @ v + t1
+            local = R2.T @ (x - t2)
+            for solid, (lo, hi) in zip(other.solids, other.boxes):
+                if (np.all(local >= lo) and np.all(local <= hi)          # (the box first: cheap)
+                        and BRepClass3d_SolidClassifier(solid, gp_Pnt(*map(float, local)), 1e-9).State() == TopAbs_IN):
+                    return x
+    return None
 
 
 def _placed(shape, R, t_mm):
@@ -250,9 +275,14 @@ def clearance(model, driver: str, values) -> ClearanceResult:
                     break
                 if mesh(s) - slack < best - 2.0 * slack:
                     best = min(best, measure(s))
-            for s in np.flatnonzero(dh <= slack):           # where they may touch
-                if mesh(int(s)) <= slack:
-                    measure(int(s))
+            for s in np.flatnonzero(dh <= slack):           # where they may touch, or one holds the other
+                s = int(s)
+                if mesh(s) <= slack:
+                    measure(s)
+                if s not in d or d[s][0] > zero:
+                    x = _within(a, b, Ra[s], ta[s], Rb[s], tb[s])
+                    if x is not None:
+                        d[s] = (0.0, x, x)
             best = min(d, key=lambda s: d[s][0])
             dist, pa, pb = d[best]
             at = float(values[best])
