@@ -339,12 +339,13 @@ def _solid_plan(model, frames: int) -> tuple[list, str]:
                 f"{MAX_SHAPE_FRAME_VERTICES} positions of moving vertices over the animation.")
 
 
-def _linkage_figure(kin: Kinematics, res):
+def _linkage_figure(kin: Kinematics, res, solids: list | None = None):
     """The linkage over the simulated motion: bodies as lines from joint origin to each point,
     rods, joint axes, ground points, and the model's shapes (a surface for each body's,
     moving with it; see :func:`_shape_plan`); a play button and a slider; a menu of views: the
     whole linkage (shapes included), a plan view (looking down the model's `up`) and a
-    close-up of each loop, each with ranges fitted to the extent over every sample of the motion."""
+    close-up of each loop, each with ranges fitted to the extent over every sample of the motion.
+    solids: the CAD solids' meshes (:func:`_solid_plan`; default: meshed here)."""
     import plotly.colors
     import plotly.graph_objects as go
 
@@ -367,7 +368,9 @@ def _linkage_figure(kin: Kinematics, res):
     groups: dict[str, list] = {}
     for name in drawn:
         groups.setdefault(shapes[name].body, []).append((name, *mesh(shapes[name], n_seg)))
-    for owner, name, V, F in _solid_plan(model, len(idx))[0]:      # the CAD solids, with the shapes
+    if solids is None:
+        solids = _solid_plan(model, len(idx))[0]
+    for owner, name, V, F in solids:            # the CAD solids, with the shapes
         groups.setdefault(owner, []).append((name, V, F))
     moving, still = [], []
     for body, pieces in groups.items():
@@ -541,9 +544,10 @@ def report_html(model, t_end: float = 2.0, dt: float = 0.02, study=None) -> str:
     if res is not None:
         if res.coordinates:           # (a model of fixed bodies has none)
             figs.append(("motion", _coordinates_figure(res, model, "Coordinates against time", "time [s]")))
-        figs.append(("linkage3d", _linkage_figure(kin, res)))
-        for note in (_shape_plan(model, len(_frame_samples(len(res))))[2],
-                     _solid_plan(model, len(_frame_samples(len(res))))[1]):
+        frames = len(_frame_samples(len(res)))
+        solids, solid_note = _solid_plan(model, frames)       # (meshing the solids once)
+        figs.append(("linkage3d", _linkage_figure(kin, res, solids)))
+        for note in (_shape_plan(model, frames)[2], solid_note):
             if note:
                 parts.append(f"<p>{e(note)}</p>")
 
