@@ -4,6 +4,8 @@
   solid equals the plate's (1e-9) and its centroid is the design centroid turned 30 deg (1e-9).
 - The seed (no CAD geometry): one product per body and rod, named after them; gmsh reads
   every solid, and the rods' tubes have the volume pi r^2 L of their design lengths (1e-9).
+- examples/aileron_cad at 10 deg of stick: one product per body, named after it; the stick's
+  solid has the part's volume and its centroid turned 10 deg about x (1e-9).
 """
 import math
 
@@ -71,3 +73,21 @@ def test_the_seed_exports_a_product_per_body_and_rod(tmp_path):
         a, b = (np.array(model.points[p].at) for p in model.constraints[name].between)
         want = math.pi * r * r * np.linalg.norm(b - a)
         assert min(abs(v - want) for v in volumes) < 1e-9 * want, name
+
+
+def test_the_cad_example_exports_one_named_product_per_body(tmp_path, capsys):
+    # examples/aileron_cad with the stick at 10 deg: each body's solid is one product named after
+    # the body; gmsh's volume of the stick's is the part's and its centroid the part's turned
+    # 10 deg about x through the origin (the stick's pivot)
+    example = ROOT / "examples" / "aileron_cad" / "aileron_cad.yaml"
+    out = tmp_path / "linkage.step"
+    assert main(["cad", "export", str(example), "-o", str(out), "--driver", "roll_input", "--at", "10"]) == 0
+    names = [s.name for s in cad.read(out).solids]
+    assert names[:6] == ["stick", "idler", "bellcrank_r", "aileron_r", "bellcrank_l", "aileron_l"]
+    (v0, c0), = [(v, c) for (v, c), s in zip(gmsh_solids(ROOT / "examples" / "aileron_cad" / "parts.step"),
+                                             cad.read(ROOT / "examples" / "aileron_cad" / "parts.step").solids)
+                 if s.name == "stick"]
+    v1, c1 = gmsh_solids(out)[0]
+    a = math.radians(10)
+    Rx = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+    assert abs(v1 - v0) < 1e-9 * v0 and np.abs(c1 - Rx @ c0).max() < 1e-9 * 600

@@ -49,11 +49,14 @@ def _moved(shapes, R, t_mm):
     """One shape (a compound of several) moved by X = R x + t, the motion applied to its
     geometry (no location left on it: each body is one plain product in the file)."""
     from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+    from OCP.TopLoc import TopLoc_Location
 
     from .cad import compound, transform
 
-    shape = shapes[0] if len(shapes) == 1 else compound(shapes)
-    return BRepBuilderAPI_Transform(shape, transform(R, t_mm), True).Shape()
+    T = transform(R, t_mm)
+    moved = [BRepBuilderAPI_Transform(s.Located(TopLoc_Location()), T.Multiplied(s.Location().Transformation()),
+                                      True).Shape() for s in shapes]     # (a solid's own placement folded in)
+    return moved[0] if len(moved) == 1 else compound(moved)
 
 
 def solids(model, driver: str | None = None, at: float | None = None) -> list:
