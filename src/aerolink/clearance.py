@@ -245,8 +245,6 @@ def clearance(model, driver: str, values) -> ClearanceResult:
     pairs = []
     for i, a in enumerate(owners):
         for b in owners[i + 1:]:
-            if a.index == -1 and b.index == -1:
-                continue
             Ra, ta, Rb, tb = R[:, a.index], t[:, a.index], R[:, b.index], t[:, b.index]
             size = max(a.size, b.size, 1.0)
             zero = 1e-9 * size

@@ -395,6 +395,11 @@ class Model(Strict):
                          "inertia": list(b.inertia) if b.inertia is not None else None, "source": source}
         return out
 
+    @property
+    def has_geometry(self) -> bool:
+        """Whether a body, or the ground, has CAD geometry (aerolink.cad)."""
+        return self.ground_geometry is not None or any(b.geometry is not None for b in self.bodies.values())
+
     def mass_from_solids(self, body: str) -> bool:
         """True where the body's mass properties came from its solids (aerolink.cad), not the file."""
         return self._mass_sources.get(body, "").startswith("solids ")
@@ -614,7 +619,7 @@ def model_from_dict(data: Any, base=None) -> Model:
         At the first problem, with its location.
     """
     model = validated(data)
-    if model.ground_geometry is None and all(b.geometry is None for b in model.bodies.values()):
+    if not model.has_geometry:
         return model
     from .cad import resolve
 

@@ -62,32 +62,29 @@ class Studio:
             raise ModelError("--driver", f"the model has {len(model.drivers)} drivers "
                              f"({', '.join(model.drivers)}); name the one the summary travels")
         self.driver = model.check_driver(driver) if driver is not None else next(iter(model.drivers))
-        self.history = [model.to_dict()]
-        self.edits = [None]                 # the entry (kind, name) each history entry changed
+        # each entry: the model's data, the edit (kind, name) that made it, its evaluation (once)
+        self.history = [{"data": model.to_dict(), "edit": None, "evaluation": None}]
         self.at = 0
-        self._evals = {}                    # {id of a history entry: its evaluation}
         # the sliders start where the drivers' motions start (t = 0)
         self.values = {d: float(np.asarray(dr.motion.evaluate(np.zeros(1))[0]).ravel()[0])
                        for d, dr in model.drivers.items()}
         self.solids = _solids(model)
-        self.opened = self._evaluate(self.history[0])
+        self.opened = self._evaluate()
         if self.opened["error"] is not None:
             raise ModelError("MODEL", f"the studio needs a model that travels: {self.opened['error']['reason']}")
 
     # ---- the model as edited ------------------------------------------------------------
     @property
     def data(self) -> dict:
-        return self.history[self.at]
+        return self.history[self.at]["data"]
 
-    def _evaluate(self, data: dict) -> dict:
-        """{"model", "summary" (travel JSON) or None, "error": {"where", "reason"} or None}, once
-        per history entry."""
-        if id(data) in self._evals and self._evals[id(data)][0] is data:
-            return self._evals[id(data)][1]
-        result = self._solve(data)
-        self._evals = {k: v for k, v in self._evals.items() if any(v[0] is h for h in self.history)}
-        self._evals[id(data)] = (data, result)
-        return result
+    def _evaluate(self) -> dict:
+        """{"model", "summary" (travel JSON) or None, "error": {"where", "reason"} or None, ...} of
+        the model as edited, once per history entry."""
+        entry = self.history[self.at]
+        if entry["evaluation"] is None:
+            entry["evaluation"] = self._solve(entry["data"])
+        return entry["evaluation"]
 
     def _solve(self, data: dict) -> dict:
         from .kinematics import Kinematics
@@ -134,8 +131,7 @@ class Studio:
             holder[key] = value
         except (KeyError, IndexError, TypeError):
             raise ModelError(f"{kind}.{name}", "no such entry in the model") from None
-        self.history = self.history[:self.at + 1] + [data]
-        self.edits = self.edits[:self.at + 1] + [(kind, name)]
+        self.history = self.history[:self.at + 1] + [{"data": data, "edit": (kind, name), "evaluation": None}]
         self.at += 1
         return self.state()
 
@@ -162,7 +158,7 @@ class Studio:
         from .tables import write_text
         from .yamlio import update_text
 
-        now = self._evaluate(self.data)
+        now = self._evaluate()
         if now["error"] is not None:
             raise ModelError(now["error"]["where"] or "model", f"not saved: {now['error']['reason']}")
         text = update_text(self.text, now["model"], self.path.parent)
@@ -178,8 +174,8 @@ class Studio:
         [kind, name] of the edit that made it, "constraint": the one it names, if any), the
         hard points, joint origins and axes, the rods ({name: {"length": the file's or None,
         "design": the distance of its points}}), the drivers' sliders and the pose."""
-        now = self._evaluate(self.data)
-        error = now["error"] and dict(now["error"], entry=self.edits[self.at])
+        now = self._evaluate()
+        error = now["error"] and dict(now["error"], entry=self.history[self.at]["edit"])
         points = {n: p["at"] for n, p in self.data["points"].items()}
         rods = {}
         for n, c in self.data.get("constraints", {}).items():
@@ -247,7 +243,7 @@ def _solids(model) -> dict:
     (within its size limits; :func:`aerolink.report._solid_plan`): {"meshes": [{"body", "name",
     "x", "y", "z" (model length, design position), "i", "j", "k"}], "note"}; none without
     geometry, or without the CAD extra (the note says so)."""
-    if model.ground_geometry is None and all(b.geometry is None for b in model.bodies.values()):
+    if not model.has_geometry:
         return {"meshes": [], "note": ""}
     from .report import _solid_plan
 
