@@ -54,37 +54,6 @@ def _shaped(typingctx, a, shape):
 
 
 @numba.njit(inline="always")
-def joint_frame(R, t, pa, g, b, axis, origin, ug, og):
-    """Body b's joint axis ug and origin og, global, from its parent's pose."""
-    for x in range(3):
-        ug[x] = R[pa, x, 0] * axis[g, b, 0] + R[pa, x, 1] * axis[g, b, 1] + R[pa, x, 2] * axis[g, b, 2]
-        og[x] = (R[pa, x, 0] * origin[g, b, 0] + R[pa, x, 1] * origin[g, b, 1]
-                 + R[pa, x, 2] * origin[g, b, 2] + t[pa, x])
-
-
-@numba.njit(inline="always")
-def pose(R, t, pa, g, b, revolute, origin, skew2, ug, qj, rot, tmp):
-    """Body b's rotation R[b] and translation t[b] at its coordinate qj."""
-    if revolute:
-        ss, cc_ = np.sin(qj), np.cos(qj)
-        for x in range(3):
-            for y in range(3):
-                rot[x, y] = (1.0 if x == y else 0.0) + ss * skew2[g, b, 0, x, y] + (1.0 - cc_) * skew2[g, b, 1, x, y]
-        for x in range(3):
-            for y in range(3):
-                R[b, x, y] = R[pa, x, 0] * rot[0, y] + R[pa, x, 1] * rot[1, y] + R[pa, x, 2] * rot[2, y]
-        for x in range(3):
-            tmp[x] = origin[g, b, x] - (rot[x, 0] * origin[g, b, 0] + rot[x, 1] * origin[g, b, 1] + rot[x, 2] * origin[g, b, 2])
-        for x in range(3):
-            t[b, x] = t[pa, x] + R[pa, x, 0] * tmp[0] + R[pa, x, 1] * tmp[1] + R[pa, x, 2] * tmp[2]
-    else:
-        for x in range(3):
-            t[b, x] = t[pa, x] + ug[x] * qj
-            for y in range(3):
-                R[b, x, y] = R[pa, x, y]
-
-
-@numba.njit(inline="always")
 def place(R, t, b, g, pat, p, out):
     """Point p of body b (row b of R, t), global."""
     for x in range(3):
@@ -92,11 +61,11 @@ def place(R, t, b, g, pat, p, out):
 
 
 @numba.njit(inline="always")
-def rssr(og, ug, P0, Qx):
+def rssr_ab(og, ug, P0, Qx):
     """The RSSR loop of the moved point P0 turning about (og, ug), with the far
     point Qx: P(t) = o + u ur + cos t p + sin t w, and |P - Q|^2 = L^2 reads
-    a cos t + b sin t = L^2 - |c|^2 - |p|^2.  Returns ur, p, w, a, b and
-    |c|^2 + |p|^2."""
+    a cos t + b sin t = L^2 - |c|^2 - |p|^2.  Returns (a, b), with the sample
+    loop's arithmetic."""
     r0, r1, r2 = P0[0] - og[0], P0[1] - og[1], P0[2] - og[2]
     ur = ug[0] * r0 + ug[1] * r1 + ug[2] * r2
     p0, p1, p2 = r0 - ug[0] * ur, r1 - ug[1] * ur, r2 - ug[2] * ur
@@ -104,16 +73,14 @@ def rssr(og, ug, P0, Qx):
     w1 = ug[2] * r0 - ug[0] * r2
     w2 = ug[0] * r1 - ug[1] * r0
     c0, c1, c2 = og[0] + ug[0] * ur - Qx[0], og[1] + ug[1] * ur - Qx[1], og[2] + ug[2] * ur - Qx[2]
-    aa = 2.0 * (c0 * p0 + c1 * p1 + c2 * p2)
-    bb = 2.0 * (c0 * w0 + c1 * w1 + c2 * w2)
-    return ur, p0, p1, p2, w0, w1, w2, aa, bb, c0 * c0 + c1 * c1 + c2 * c2 + p0 * p0 + p1 * p1 + p2 * p2
+    return 2.0 * (c0 * p0 + c1 * p1 + c2 * p2), 2.0 * (c0 * w0 + c1 * w1 + c2 * w2)
 
 
 @register_jitable
 def run_size(nb, n, nrod, nops):
     """Length of the float workspace of :func:`run_with` for nb bodies, n coordinates,
     nrod rods and nops ops."""
-    return 24 * (nb + 1) + n + 3 * nrod + 33 + 2 * nops
+    return 24 * (nb + 1) + n + 3 * nrod + 24 + 2 * nops
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -160,38 +127,19 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
     o += 3 * nrod
     ug = work[o:o + 3]
     og = work[o + 3:o + 6]
-    su = work[o + 6:o + 9]
-    P0 = work[o + 9:o + 12]
-    Qx = work[o + 12:o + 15]
-    tmp = work[o + 15:o + 18]
-    vQ = work[o + 18:o + 21]
-    aQ = work[o + 21:o + 24]
-    rot = _shaped(work[o + 24:o + 33], (3, 3))
-    o += 33
-    # (the sample loop below repeats these helpers' arithmetic inline: through the
-    # helpers it runs at 3.2 instead of 2.1 us per sample, measured on the seed)
+    Pw = work[o + 6:o + 9]
+    Qw = work[o + 9:o + 12]
+    tmp = work[o + 12:o + 15]
+    rot = _shaped(work[o + 15:o + 24], (3, 3))
+    o += 24
     # the RSSR terms (a, b) at q_start: a block whose (a, b) turns over between
     # samples has passed through a singular position (a = b = 0, where the two
-    # branches cross); the fixed branch sign would jump to the other branch
+    # branches cross); the fixed branch sign would jump to the other branch.  With one
+    # linkage the loop starts at sample -1, q_start itself, which poses the bodies there
+    # and records these terms, nothing else (a copy of the pose code before the loop
+    # cost a second of compile)
     abp = _shaped(work[o:o + 2 * nops], (nops, 2))
-    if G == 1:
-        for i in range(nops):
-            kind, b, j, pp, qq = ops[i, 0], ops[i, 1], ops[i, 2], ops[i, 4], ops[i, 5]
-            pa = parent[b] if parent[b] >= 0 else nb
-            if kind == -1:
-                for x in range(3):
-                    t[b, x] = t[pa, x]
-                    for y in range(3):
-                        R[b, x, y] = R[pa, x, y]
-                continue
-            joint_frame(R, t, pa, 0, b, axis, origin, ug, og)
-            if kind == 1:
-                place(R, t, pa, 0, pat, pp, P0)
-                place(R, t, pbody[qq] if pbody[qq] >= 0 else nb, 0, pat, qq, Qx)
-                terms = rssr(og, ug, P0, Qx)
-                abp[i, 0], abp[i, 1] = terms[7], terms[8]
-            pose(R, t, pa, 0, b, joint[b] == REVOLUTE, origin, skew2, ug, q_start[j], rot, tmp)
-    for n in range(N):
+    for n in range(-1 if G == 1 and N > 0 else 0, N):
         g = n if G > 1 else 0
         if G > 1:                                            # every sample its own linkage
             for x in range(qprev.shape[0]):
@@ -211,6 +159,7 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
             qj = qdj = qddj = ur = p0 = p1 = p2 = w0 = w1 = w2 = 0.0
             kb = nb
             P0x = P0y = P0z = vx = vy = vz = ex = ey = ez = den = Lr = Lrd = Lrdd = 0.0
+            P0 = P1 = P2 = Q0 = Q1 = Q2 = vQ0 = vQ1 = vQ2 = aQ0 = aQ1 = aQ2 = 0.0
             pa = parent[b] if parent[b] >= 0 else nb
             if kind == -1:                                   # fixed body: its parent's state
                 for x in range(3):
@@ -226,16 +175,26 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 ug[x] = R[pa, x, 0] * axis[g, b, 0] + R[pa, x, 1] * axis[g, b, 1] + R[pa, x, 2] * axis[g, b, 2]
                 og[x] = (R[pa, x, 0] * origin[g, b, 0] + R[pa, x, 1] * origin[g, b, 1]
                          + R[pa, x, 2] * origin[g, b, 2] + t[pa, x])
+            # the small vectors below are scalars, read from the work slices once: every
+            # array item numba types and lowers on its own, and there were hundreds
+            u0, u1, u2 = ug[0], ug[1], ug[2]
+            o0, o1, o2 = og[0], og[1], og[2]
+            wp0, wp1, wp2 = w[pa, 0], w[pa, 1], w[pa, 2]         # the parent's twist
+            vp0, vp1, vp2 = v0[pa, 0], v0[pa, 1], v0[pa, 2]
+            lp0, lp1, lp2 = al[pa, 0], al[pa, 1], al[pa, 2]      # and its derivative
+            ap0, ap1, ap2 = a0[pa, 0], a0[pa, 1], a0[pa, 2]
             # spatial axis s = (u, o x u) for a revolute joint, (0, u) for a slider
             if joint[b] == REVOLUTE:
-                su[0] = og[1] * ug[2] - og[2] * ug[1]
-                su[1] = og[2] * ug[0] - og[0] * ug[2]
-                su[2] = og[0] * ug[1] - og[1] * ug[0]
+                s0, s1, s2 = o1 * u2 - o2 * u1, o2 * u0 - o0 * u2, o0 * u1 - o1 * u0
             else:
-                su[0] = ug[0]
-                su[1] = ug[1]
-                su[2] = ug[2]
-            if kind == 0:
+                s0, s1, s2 = u0, u1, u2
+            if n < 0:                                        # sample -1: the pose at q_start
+                qj = q_start[j]
+                if kind == 1:
+                    place(R, t, pa, 0, pat, pp, Pw)
+                    place(R, t, pbody[qq] if pbody[qq] >= 0 else nb, 0, pat, qq, Qw)
+                    abp[i, 0], abp[i, 1] = rssr_ab(og, ug, Pw, Qw)
+            elif kind == 0:
                 qj, qdj, qddj = c[n, idx], cd[n, idx], cdd[n, idx]
             elif kind == 3:                                  # coupler: q_j = r q_pp (r in sign)
                 qj, qdj, qddj = sign[g, i] * q[n, pp], sign[g, i] * qd[n, pp], sign[g, i] * qdd[n, pp]
@@ -244,16 +203,18 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 # -1 the ground) is known; a, b are the vectors pat[pp], pat[qq] (design)
                 kb = idx if idx >= 0 else nb
                 for x in range(3):
-                    P0[x] = R[kb, x, 0] * pat[g, pp, 0] + R[kb, x, 1] * pat[g, pp, 1] + R[kb, x, 2] * pat[g, pp, 2]
-                    Qx[x] = R[pa, x, 0] * pat[g, qq, 0] + R[pa, x, 1] * pat[g, qq, 1] + R[pa, x, 2] * pat[g, qq, 2]
-                ub = ug[0] * Qx[0] + ug[1] * Qx[1] + ug[2] * Qx[2]
-                p0, p1, p2 = Qx[0] - ug[0] * ub, Qx[1] - ug[1] * ub, Qx[2] - ug[2] * ub      # b normal to the axis
-                w0 = ug[1] * Qx[2] - ug[2] * Qx[1]
-                w1 = ug[2] * Qx[0] - ug[0] * Qx[2]
-                w2 = ug[0] * Qx[1] - ug[1] * Qx[0]
-                aa = P0[0] * p0 + P0[1] * p1 + P0[2] * p2
-                bb = P0[0] * w0 + P0[1] * w1 + P0[2] * w2
-                cc = (P0[0] * ug[0] + P0[1] * ug[1] + P0[2] * ug[2]) * ub
+                    Pw[x] = R[kb, x, 0] * pat[g, pp, 0] + R[kb, x, 1] * pat[g, pp, 1] + R[kb, x, 2] * pat[g, pp, 2]
+                    Qw[x] = R[pa, x, 0] * pat[g, qq, 0] + R[pa, x, 1] * pat[g, qq, 1] + R[pa, x, 2] * pat[g, qq, 2]
+                P0, P1, P2 = Pw[0], Pw[1], Pw[2]
+                Q0, Q1, Q2 = Qw[0], Qw[1], Qw[2]
+                ub = u0 * Q0 + u1 * Q1 + u2 * Q2
+                p0, p1, p2 = Q0 - u0 * ub, Q1 - u1 * ub, Q2 - u2 * ub      # b normal to the axis
+                w0 = u1 * Q2 - u2 * Q1
+                w1 = u2 * Q0 - u0 * Q2
+                w2 = u0 * Q1 - u1 * Q0
+                aa = P0 * p0 + P1 * p1 + P2 * p2
+                bb = P0 * w0 + P1 * w1 + P2 * w2
+                cc = (P0 * u0 + P1 * u1 + P2 * u2) * ub
                 hb = np.hypot(aa, bb)
                 k_ = -cc / hb if hb > 0.0 else np.inf
                 ratio[n, i] = abs(k_)
@@ -265,48 +226,52 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 qj = np.arctan2(bb, aa) + sign[g, i] * np.arccos(k_)
                 qj = qj - 2.0 * np.pi * np.floor((qj - qprev[j]) / (2.0 * np.pi) + 0.5)
                 ss, cc_ = np.sin(qj), np.cos(qj)
-                ex, ey, ez = ug[0] * ub + cc_ * p0 + ss * w0, ug[1] * ub + cc_ * p1 + ss * w1, ug[2] * ub + cc_ * p2 + ss * w2
+                ex, ey, ez = u0 * ub + cc_ * p0 + ss * w0, u1 * ub + cc_ * p1 + ss * w1, u2 * ub + cc_ * p2 + ss * w2
                 # rates: d/dt (v . e) = (w_k x v) . e + v . ((w_pa + u qd_j) x e) = 0
-                vx = w[kb, 1] * P0[2] - w[kb, 2] * P0[1]                # dv/dt
-                vy = w[kb, 2] * P0[0] - w[kb, 0] * P0[2]
-                vz = w[kb, 0] * P0[1] - w[kb, 1] * P0[0]
-                dPx = ug[1] * ez - ug[2] * ey                           # u x e
-                dPy = ug[2] * ex - ug[0] * ez
-                dPz = ug[0] * ey - ug[1] * ex
-                den = P0[0] * dPx + P0[1] * dPy + P0[2] * dPz
+                vx = w[kb, 1] * P2 - w[kb, 2] * P1                # dv/dt
+                vy = w[kb, 2] * P0 - w[kb, 0] * P2
+                vz = w[kb, 0] * P1 - w[kb, 1] * P0
+                dPx = u1 * ez - u2 * ey                           # u x e
+                dPy = u2 * ex - u0 * ez
+                dPz = u0 * ey - u1 * ex
+                den = P0 * dPx + P1 * dPy + P2 * dPz
                 if den == 0.0:
                     ratio[n, i] = 1.0
                     if G == 1:
                         return n, i
                     bad = True
                     break
-                P0x = vx * ex + vy * ey + vz * ez + (P0[0] * (w[pa, 1] * ez - w[pa, 2] * ey)
-                                                     + P0[1] * (w[pa, 2] * ex - w[pa, 0] * ez)
-                                                     + P0[2] * (w[pa, 0] * ey - w[pa, 1] * ex))
+                P0x = vx * ex + vy * ey + vz * ez + (P0 * (wp1 * ez - wp2 * ey)
+                                                     + P1 * (wp2 * ex - wp0 * ez)
+                                                     + P2 * (wp0 * ey - wp1 * ex))
                 qdj = -P0x / den
             else:
                 for x in range(3):
-                    P0[x] = (R[pa, x, 0] * pat[g, pp, 0] + R[pa, x, 1] * pat[g, pp, 1]
+                    Pw[x] = (R[pa, x, 0] * pat[g, pp, 0] + R[pa, x, 1] * pat[g, pp, 1]
                              + R[pa, x, 2] * pat[g, pp, 2] + t[pa, x])
                 fb = pbody[qq] if pbody[qq] >= 0 else nb
                 for x in range(3):
-                    Qx[x] = R[fb, x, 0] * pat[g, qq, 0] + R[fb, x, 1] * pat[g, qq, 1] + R[fb, x, 2] * pat[g, qq, 2] + t[fb, x]
-                vQ[0] = v0[fb, 0] + w[fb, 1] * Qx[2] - w[fb, 2] * Qx[1]
-                vQ[1] = v0[fb, 1] + w[fb, 2] * Qx[0] - w[fb, 0] * Qx[2]
-                vQ[2] = v0[fb, 2] + w[fb, 0] * Qx[1] - w[fb, 1] * Qx[0]
-                aQ[0] = a0[fb, 0] + al[fb, 1] * Qx[2] - al[fb, 2] * Qx[1] + w[fb, 1] * vQ[2] - w[fb, 2] * vQ[1]
-                aQ[1] = a0[fb, 1] + al[fb, 2] * Qx[0] - al[fb, 0] * Qx[2] + w[fb, 2] * vQ[0] - w[fb, 0] * vQ[2]
-                aQ[2] = a0[fb, 2] + al[fb, 0] * Qx[1] - al[fb, 1] * Qx[0] + w[fb, 0] * vQ[1] - w[fb, 1] * vQ[0]
+                    Qw[x] = R[fb, x, 0] * pat[g, qq, 0] + R[fb, x, 1] * pat[g, qq, 1] + R[fb, x, 2] * pat[g, qq, 2] + t[fb, x]
+                P0, P1, P2 = Pw[0], Pw[1], Pw[2]
+                Q0, Q1, Q2 = Qw[0], Qw[1], Qw[2]
+                wf0, wf1, wf2 = w[fb, 0], w[fb, 1], w[fb, 2]
+                lf0, lf1, lf2 = al[fb, 0], al[fb, 1], al[fb, 2]
+                vQ0 = v0[fb, 0] + wf1 * Q2 - wf2 * Q1
+                vQ1 = v0[fb, 1] + wf2 * Q0 - wf0 * Q2
+                vQ2 = v0[fb, 2] + wf0 * Q1 - wf1 * Q0
+                aQ0 = a0[fb, 0] + lf1 * Q2 - lf2 * Q1 + wf1 * vQ2 - wf2 * vQ1
+                aQ1 = a0[fb, 1] + lf2 * Q0 - lf0 * Q2 + wf2 * vQ0 - wf0 * vQ2
+                aQ2 = a0[fb, 2] + lf0 * Q1 - lf1 * Q0 + wf0 * vQ1 - wf1 * vQ0
                 Lr, Lrd, Lrdd = L[idx], Ld[idx], Ldd[idx]
                 if kind == 1:
                     # RSSR: P(t) = o + r_par + cos t r_perp + sin t (u x r)
-                    r0, r1, r2 = P0[0] - og[0], P0[1] - og[1], P0[2] - og[2]
-                    ur = ug[0] * r0 + ug[1] * r1 + ug[2] * r2
-                    p0, p1, p2 = r0 - ug[0] * ur, r1 - ug[1] * ur, r2 - ug[2] * ur
-                    w0 = ug[1] * r2 - ug[2] * r1
-                    w1 = ug[2] * r0 - ug[0] * r2
-                    w2 = ug[0] * r1 - ug[1] * r0
-                    c0, c1, c2 = og[0] + ug[0] * ur - Qx[0], og[1] + ug[1] * ur - Qx[1], og[2] + ug[2] * ur - Qx[2]
+                    r0, r1, r2 = P0 - o0, P1 - o1, P2 - o2
+                    ur = u0 * r0 + u1 * r1 + u2 * r2
+                    p0, p1, p2 = r0 - u0 * ur, r1 - u1 * ur, r2 - u2 * ur
+                    w0 = u1 * r2 - u2 * r1
+                    w1 = u2 * r0 - u0 * r2
+                    w2 = u0 * r1 - u1 * r0
+                    c0, c1, c2 = o0 + u0 * ur - Q0, o1 + u1 * ur - Q1, o2 + u2 * ur - Q2
                     aa = 2.0 * (c0 * p0 + c1 * p1 + c2 * p2)
                     bb = 2.0 * (c0 * w0 + c1 * w1 + c2 * w2)
                     dd = Lr * Lr - (c0 * c0 + c1 * c1 + c2 * c2) - (p0 * p0 + p1 * p1 + p2 * p2)
@@ -327,8 +292,8 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                     qj = qj - 2.0 * np.pi * np.floor((qj - qprev[j]) / (2.0 * np.pi) + 0.5)
                 else:
                     # slider: P(s) = P0 + s u
-                    c0, c1, c2 = P0[0] - Qx[0], P0[1] - Qx[1], P0[2] - Qx[2]
-                    uc = ug[0] * c0 + ug[1] * c1 + ug[2] * c2
+                    c0, c1, c2 = P0 - Q0, P1 - Q1, P2 - Q2
+                    uc = u0 * c0 + u1 * c1 + u2 * c2
                     disc = uc * uc - (c0 * c0 + c1 * c1 + c2 * c2) + Lr * Lr
                     if disc < 0.0:
                         ratio[n, i] = 1.0
@@ -342,20 +307,20 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                 # the moved point at the solved position, and its motion for qd_j = 1
                 if joint[b] == REVOLUTE:
                     ss, cc_ = np.sin(qj), np.cos(qj)
-                    P0x = og[0] + ug[0] * ur + cc_ * p0 + ss * w0
-                    P0y = og[1] + ug[1] * ur + cc_ * p1 + ss * w1
-                    P0z = og[2] + ug[2] * ur + cc_ * p2 + ss * w2
-                    dPx = ug[1] * (P0z - og[2]) - ug[2] * (P0y - og[1])
-                    dPy = ug[2] * (P0x - og[0]) - ug[0] * (P0z - og[2])
-                    dPz = ug[0] * (P0y - og[1]) - ug[1] * (P0x - og[0])
+                    P0x = o0 + u0 * ur + cc_ * p0 + ss * w0
+                    P0y = o1 + u1 * ur + cc_ * p1 + ss * w1
+                    P0z = o2 + u2 * ur + cc_ * p2 + ss * w2
+                    dPx = u1 * (P0z - o2) - u2 * (P0y - o1)
+                    dPy = u2 * (P0x - o0) - u0 * (P0z - o2)
+                    dPz = u0 * (P0y - o1) - u1 * (P0x - o0)
                 else:
-                    P0x, P0y, P0z = P0[0] + qj * ug[0], P0[1] + qj * ug[1], P0[2] + qj * ug[2]
-                    dPx, dPy, dPz = ug[0], ug[1], ug[2]
-                ex, ey, ez = P0x - Qx[0], P0y - Qx[1], P0z - Qx[2]
+                    P0x, P0y, P0z = P0 + qj * u0, P1 + qj * u1, P2 + qj * u2
+                    dPx, dPy, dPz = u0, u1, u2
+                ex, ey, ez = P0x - Q0, P0y - Q1, P0z - Q2
                 # velocity of P with qd_j = 0 (the parent's twist at P)
-                vx = v0[pa, 0] + w[pa, 1] * P0z - w[pa, 2] * P0y
-                vy = v0[pa, 1] + w[pa, 2] * P0x - w[pa, 0] * P0z
-                vz = v0[pa, 2] + w[pa, 0] * P0y - w[pa, 1] * P0x
+                vx = vp0 + wp1 * P0z - wp2 * P0y
+                vy = vp1 + wp2 * P0x - wp0 * P0z
+                vz = vp2 + wp0 * P0y - wp1 * P0x
                 den = ex * dPx + ey * dPy + ez * dPz
                 if den == 0.0:                               # exactly at a dead centre: no rate
                     ratio[n, i] = 1.0
@@ -367,7 +332,7 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                         (ex * ex + ey * ey + ez * ez) * (dPx * dPx + dPy * dPy + dPz * dPz)):
                     ratio[n, i] = 1.0                        # the rod is normal to the point's path
                     return n, i
-                qdj = (Lr * Lrd - (ex * (vx - vQ[0]) + ey * (vy - vQ[1]) + ez * (vz - vQ[2]))) / den
+                qdj = (Lr * Lrd - (ex * (vx - vQ0) + ey * (vy - vQ1) + ez * (vz - vQ2))) / den
                 vx += dPx * qdj
                 vy += dPy * qdj
                 vz += dPz * qdj
@@ -384,57 +349,59 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
                     tmp[x] = origin[g, b, x] - (rot[x, 0] * origin[g, b, 0] + rot[x, 1] * origin[g, b, 1] + rot[x, 2] * origin[g, b, 2])
                 for x in range(3):
                     t[b, x] = t[pa, x] + R[pa, x, 0] * tmp[0] + R[pa, x, 1] * tmp[1] + R[pa, x, 2] * tmp[2]
-                for x in range(3):
-                    w[b, x] = w[pa, x] + ug[x] * qdj
+                wb0, wb1, wb2 = wp0 + u0 * qdj, wp1 + u1 * qdj, wp2 + u2 * qdj
                 # (w_p, v0_p) x* (u, o x u) qd_j
-                al[b, 0] = al[pa, 0] + (w[pa, 1] * ug[2] - w[pa, 2] * ug[1]) * qdj
-                al[b, 1] = al[pa, 1] + (w[pa, 2] * ug[0] - w[pa, 0] * ug[2]) * qdj
-                al[b, 2] = al[pa, 2] + (w[pa, 0] * ug[1] - w[pa, 1] * ug[0]) * qdj
-                a0[b, 0] = a0[pa, 0] + (w[pa, 1] * su[2] - w[pa, 2] * su[1] + v0[pa, 1] * ug[2] - v0[pa, 2] * ug[1]) * qdj
-                a0[b, 1] = a0[pa, 1] + (w[pa, 2] * su[0] - w[pa, 0] * su[2] + v0[pa, 2] * ug[0] - v0[pa, 0] * ug[2]) * qdj
-                a0[b, 2] = a0[pa, 2] + (w[pa, 0] * su[1] - w[pa, 1] * su[0] + v0[pa, 0] * ug[1] - v0[pa, 1] * ug[0]) * qdj
+                lb0 = lp0 + (wp1 * u2 - wp2 * u1) * qdj
+                lb1 = lp1 + (wp2 * u0 - wp0 * u2) * qdj
+                lb2 = lp2 + (wp0 * u1 - wp1 * u0) * qdj
+                ab0 = ap0 + (wp1 * s2 - wp2 * s1 + vp1 * u2 - vp2 * u1) * qdj
+                ab1 = ap1 + (wp2 * s0 - wp0 * s2 + vp2 * u0 - vp0 * u2) * qdj
+                ab2 = ap2 + (wp0 * s1 - wp1 * s0 + vp0 * u1 - vp1 * u0) * qdj
             else:
                 for x in range(3):
                     t[b, x] = t[pa, x] + ug[x] * qj
-                    w[b, x] = w[pa, x]
-                    al[b, x] = al[pa, x]
                     for y in range(3):
                         R[b, x, y] = R[pa, x, y]
-                a0[b, 0] = a0[pa, 0] + (w[pa, 1] * ug[2] - w[pa, 2] * ug[1]) * qdj
-                a0[b, 1] = a0[pa, 1] + (w[pa, 2] * ug[0] - w[pa, 0] * ug[2]) * qdj
-                a0[b, 2] = a0[pa, 2] + (w[pa, 0] * ug[1] - w[pa, 1] * ug[0]) * qdj
-            for x in range(3):
-                v0[b, x] = v0[pa, x] + su[x] * qdj
+                wb0, wb1, wb2 = wp0, wp1, wp2
+                lb0, lb1, lb2 = lp0, lp1, lp2
+                ab0 = ap0 + (wp1 * u2 - wp2 * u1) * qdj
+                ab1 = ap1 + (wp2 * u0 - wp0 * u2) * qdj
+                ab2 = ap2 + (wp0 * u1 - wp1 * u0) * qdj
+            if n < 0:                                        # (no rates at q_start)
+                continue
             if kind == 4:
                 # d2/dt2 (v . e) = vdd . e + 2 vd . ed + v . edd = 0, edd = edd0 + (u x e) qdd_j
-                edx = w[b, 1] * ez - w[b, 2] * ey
-                edy = w[b, 2] * ex - w[b, 0] * ez
-                edz = w[b, 0] * ey - w[b, 1] * ex
-                e0x = al[b, 1] * ez - al[b, 2] * ey + w[b, 1] * edz - w[b, 2] * edy
-                e0y = al[b, 2] * ex - al[b, 0] * ez + w[b, 2] * edx - w[b, 0] * edz
-                e0z = al[b, 0] * ey - al[b, 1] * ex + w[b, 0] * edy - w[b, 1] * edx
-                vdx = al[kb, 1] * P0[2] - al[kb, 2] * P0[1] + w[kb, 1] * vz - w[kb, 2] * vy
-                vdy = al[kb, 2] * P0[0] - al[kb, 0] * P0[2] + w[kb, 2] * vx - w[kb, 0] * vz
-                vdz = al[kb, 0] * P0[1] - al[kb, 1] * P0[0] + w[kb, 0] * vy - w[kb, 1] * vx
+                edx = wb1 * ez - wb2 * ey
+                edy = wb2 * ex - wb0 * ez
+                edz = wb0 * ey - wb1 * ex
+                e0x = lb1 * ez - lb2 * ey + wb1 * edz - wb2 * edy
+                e0y = lb2 * ex - lb0 * ez + wb2 * edx - wb0 * edz
+                e0z = lb0 * ey - lb1 * ex + wb0 * edy - wb1 * edx
+                vdx = al[kb, 1] * P2 - al[kb, 2] * P1 + w[kb, 1] * vz - w[kb, 2] * vy
+                vdy = al[kb, 2] * P0 - al[kb, 0] * P2 + w[kb, 2] * vx - w[kb, 0] * vz
+                vdz = al[kb, 0] * P1 - al[kb, 1] * P0 + w[kb, 0] * vy - w[kb, 1] * vx
                 qddj = -(vdx * ex + vdy * ey + vdz * ez + 2.0 * (vx * edx + vy * edy + vz * edz)
-                         + P0[0] * e0x + P0[1] * e0y + P0[2] * e0z) / den
+                         + P0 * e0x + P1 * e0y + P2 * e0z) / den
             if kind == 1 or kind == 2:
                 # acceleration of P with qdd_j = 0, then qdd_j from the rod's second derivative
-                ax = a0[b, 0] + al[b, 1] * P0z - al[b, 2] * P0y + w[b, 1] * vz - w[b, 2] * vy
-                ay = a0[b, 1] + al[b, 2] * P0x - al[b, 0] * P0z + w[b, 2] * vx - w[b, 0] * vz
-                az = a0[b, 2] + al[b, 0] * P0y - al[b, 1] * P0x + w[b, 0] * vy - w[b, 1] * vx
-                rx, ry, rz = vx - vQ[0], vy - vQ[1], vz - vQ[2]
+                ax = ab0 + lb1 * P0z - lb2 * P0y + wb1 * vz - wb2 * vy
+                ay = ab1 + lb2 * P0x - lb0 * P0z + wb2 * vx - wb0 * vz
+                az = ab2 + lb0 * P0y - lb1 * P0x + wb0 * vy - wb1 * vx
+                rx, ry, rz = vx - vQ0, vy - vQ1, vz - vQ2
                 qddj = (Lrd * Lrd + Lr * Lrdd - (rx * rx + ry * ry + rz * rz)
-                        - (ex * (ax - aQ[0]) + ey * (ay - aQ[1]) + ez * (az - aQ[2]))) / den
+                        - (ex * (ax - aQ0) + ey * (ay - aQ1) + ez * (az - aQ2))) / den
             if joint[b] == REVOLUTE:
-                for x in range(3):
-                    al[b, x] += ug[x] * qddj
-            for x in range(3):
-                a0[b, x] += su[x] * qddj
+                lb0, lb1, lb2 = lb0 + u0 * qddj, lb1 + u1 * qddj, lb2 + u2 * qddj
+            w[b, 0], w[b, 1], w[b, 2] = wb0, wb1, wb2
+            v0[b, 0], v0[b, 1], v0[b, 2] = vp0 + s0 * qdj, vp1 + s1 * qdj, vp2 + s2 * qdj
+            al[b, 0], al[b, 1], al[b, 2] = lb0, lb1, lb2
+            a0[b, 0], a0[b, 1], a0[b, 2] = ab0 + s0 * qddj, ab1 + s1 * qddj, ab2 + s2 * qddj
             q[n, j] = qj
             qd[n, j] = qdj
             qdd[n, j] = qddj
             qprev[j] = qj
+        if n < 0:                # (sample -1 has no outputs)
+            continue
         if bad:                  # a variant that cannot assemble: NaN, and on to the next
             failed[n] = True
             for x in range(q.shape[1]):
@@ -447,15 +414,15 @@ def run_with(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
             b = pbody[p] if pbody[p] >= 0 else nb
             for x in range(3):
                 X[n, p, x] = R[b, x, 0] * pat[g, p, 0] + R[b, x, 1] * pat[g, p, 1] + R[b, x, 2] * pat[g, p, 2] + t[b, x]
-            V[n, p, 0] = v0[b, 0] + w[b, 1] * X[n, p, 2] - w[b, 2] * X[n, p, 1]
-            V[n, p, 1] = v0[b, 1] + w[b, 2] * X[n, p, 0] - w[b, 0] * X[n, p, 2]
-            V[n, p, 2] = v0[b, 2] + w[b, 0] * X[n, p, 1] - w[b, 1] * X[n, p, 0]
-            A[n, p, 0] = (a0[b, 0] + al[b, 1] * X[n, p, 2] - al[b, 2] * X[n, p, 1]
-                          + w[b, 1] * V[n, p, 2] - w[b, 2] * V[n, p, 1])
-            A[n, p, 1] = (a0[b, 1] + al[b, 2] * X[n, p, 0] - al[b, 0] * X[n, p, 2]
-                          + w[b, 2] * V[n, p, 0] - w[b, 0] * V[n, p, 2])
-            A[n, p, 2] = (a0[b, 2] + al[b, 0] * X[n, p, 1] - al[b, 1] * X[n, p, 0]
-                          + w[b, 0] * V[n, p, 1] - w[b, 1] * V[n, p, 0])
+            x0, x1, x2 = X[n, p, 0], X[n, p, 1], X[n, p, 2]
+            wb0, wb1, wb2 = w[b, 0], w[b, 1], w[b, 2]
+            lb0, lb1, lb2 = al[b, 0], al[b, 1], al[b, 2]
+            V[n, p, 0] = vx = v0[b, 0] + wb1 * x2 - wb2 * x1
+            V[n, p, 1] = vy = v0[b, 1] + wb2 * x0 - wb0 * x2
+            V[n, p, 2] = vz = v0[b, 2] + wb0 * x1 - wb1 * x0
+            A[n, p, 0] = a0[b, 0] + lb1 * x2 - lb2 * x1 + wb1 * vz - wb2 * vy
+            A[n, p, 1] = a0[b, 1] + lb2 * x0 - lb0 * x2 + wb2 * vx - wb0 * vz
+            A[n, p, 2] = a0[b, 2] + lb0 * x1 - lb1 * x0 + wb0 * vy - wb1 * vx
         for b in range(BS.shape[1]):                         # body states, when asked for
             for x in range(3):
                 for y in range(3):

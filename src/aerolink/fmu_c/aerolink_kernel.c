@@ -174,7 +174,7 @@ static int64_t run(const al_model *m, al_work *wk, int64_t N, const double *c, c
             }
             continue;
         }
-        for (int x = 0; x < 3; x++) {      /* joint_frame */
+        for (int x = 0; x < 3; x++) {      /* joint axis and origin, global */
             ug[x] = RR(pa, x, 0) * AXIS(b, 0) + RR(pa, x, 1) * AXIS(b, 1) + RR(pa, x, 2) * AXIS(b, 2);
             og[x] = (RR(pa, x, 0) * ORIGIN(b, 0) + RR(pa, x, 1) * ORIGIN(b, 1)
                      + RR(pa, x, 2) * ORIGIN(b, 2) + t[pa * 3 + x]);
@@ -185,7 +185,7 @@ static int64_t run(const al_model *m, al_work *wk, int64_t N, const double *c, c
             int64_t fq = m->pbody[qq] >= 0 ? m->pbody[qq] : nb;
             for (int x = 0; x < 3; x++)
                 Qx[x] = RR(fq, x, 0) * PAT(qq, 0) + RR(fq, x, 1) * PAT(qq, 1) + RR(fq, x, 2) * PAT(qq, 2) + t[fq * 3 + x];
-            /* rssr */
+            /* rssr_ab */
             double r0 = P0[0] - og[0], r1 = P0[1] - og[1], r2 = P0[2] - og[2];
             double ur = ug[0] * r0 + ug[1] * r1 + ug[2] * r2;
             double p0 = r0 - ug[0] * ur, p1 = r1 - ug[1] * ur, p2 = r2 - ug[2] * ur;
