@@ -18,7 +18,7 @@ import functools
 import sys
 
 FAMILIES = {
-    ("aerolink._kernels", "run_with"): ("the closed-form kinematics kernel", 10),
+    ("aerolink._kernels", "run_with"): ("the closed-form kinematics kernel", 7),
     ("aerolink._kernels", "equations"): ("the reduced equations of motion", 25),
     ("aerolink._kernels", "derivative"): ("the reduced equations of motion", 25),
     ("aerolink._kernels", "rotvec_jinv"): ("the reduced equations of motion", 25),
