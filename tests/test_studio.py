@@ -110,6 +110,14 @@ def test_save_changes_that_number_only_and_keeps_a_backup(seed, capsys):
     assert after.count("#") == before.count("#")                       # the comments are kept
     assert Path(str(seed) + ".bak").read_text() == before
     assert travel_json(seed, capsys) == st["summary"]
+    # a link at MODEL.bak is replaced, not written through
+    target = seed.parent / "elsewhere.txt"
+    target.write_text("keep")
+    Path(str(seed) + ".bak").unlink()
+    Path(str(seed) + ".bak").symlink_to(target)
+    c.post("/api/edit", params={"token": TOKEN}, json={"kind": "point", "name": "C", "axis": 0, "value": x})
+    assert c.post("/api/save", params={"token": TOKEN}, json={}).status_code == 200
+    assert target.read_text() == "keep" and not Path(str(seed) + ".bak").is_symlink()
 
 
 def test_an_edit_that_cannot_assemble_shows_its_reason(seed):

@@ -155,14 +155,15 @@ class Studio:
     def save(self) -> Path:
         """Write the model as edited into its own file (comments kept), after copying the
         previous version to MODEL.bak; ModelError where it cannot travel."""
-        from .tables import write_text
+        from .tables import atomic_write, write_text
         from .yamlio import update_text
 
         now = self._evaluate()
         if now["error"] is not None:
             raise ModelError(now["error"]["where"] or "model", f"not saved: {now['error']['reason']}")
         text = update_text(self.text, now["model"], self.path.parent)
-        shutil.copy2(self.path, self.path.with_name(self.path.name + ".bak"))
+        # the previous version, renamed into place (a link at MODEL.bak is replaced, not followed)
+        atomic_write(self.path.with_name(self.path.name + ".bak"), lambda tmp: shutil.copyfile(self.path, tmp))
         write_text(self.path, text)
         self.text = text
         return self.path
