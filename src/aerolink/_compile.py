@@ -15,7 +15,9 @@ family once per command.
 import contextlib
 import contextvars
 import functools
+import hashlib
 import sys
+from pathlib import Path
 
 FAMILIES = {
     ("aerolink._kernels", "run_with"): ("the closed-form kinematics kernel", 7),
@@ -72,3 +74,29 @@ def watch() -> None:
             self.depth -= 1
 
     event.register("numba:compile", Listener())
+
+
+def fresh(dispatchers, *modules) -> None:
+    """Flush numba's on-disk cache of each of `dispatchers` (numba.njit(cache=True)) compiled
+    against other sources of `modules` (the modules whose kernels they call) than the ones
+    here now.  numba checks the source file of the kernel itself only: a kernel of another
+    file compiled into it (_kernels.derivative into dop853.integrate) could otherwise come
+    back from the cache as it was, with another workspace layout, after an upgrade.  A stamp
+    beside each cache index holds a hash of those modules' sources at its compile."""
+    digest = hashlib.sha256(b"".join(Path(m.__file__).read_bytes() for m in modules)).hexdigest()
+    for d in dispatchers:
+        cache = getattr(d, "_cache", None)
+        folder = getattr(cache, "cache_path", None)
+        if folder is None:                       # no disk cache for it (numba found no folder)
+            continue
+        stamp = Path(folder) / f"{d.py_func.__module__}.{d.py_func.__qualname__}.depends"
+        try:
+            if stamp.read_text(encoding="ascii") == digest:
+                continue
+        except OSError:
+            pass
+        cache.flush()
+        try:
+            stamp.write_text(digest, encoding="ascii")
+        except OSError:                          # a read-only cache: numba will not write it either
+            pass

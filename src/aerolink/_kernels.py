@@ -16,7 +16,8 @@ from numba.core.imputils import impl_ret_borrowed
 from numba.extending import intrinsic, register_jitable
 from numba.np.arrayobj import make_array, populate_array
 
-from . import _layout as layout
+from . import _layout as layout, joints
+from ._compile import fresh
 from .joints import REVOLUTE
 
 
@@ -1052,3 +1053,6 @@ def derivative(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, dr
     yd[2 * k] = out[k * k + k + 2]
     yd[2 * k + 1] = out[k * k + k + 3]
     return yd
+
+
+fresh([run_with, rotvec_jinv, equations, derivative], layout, joints)   # (they read their constants)

@@ -31,6 +31,8 @@ import numba
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _coef
 
+from . import _kernels
+from ._compile import fresh
 from ._kernels import SINGULAR, derivative
 
 DONE = -1
@@ -480,3 +482,6 @@ def solve(c, y0, t0: float, t_end: float, tout, rtol: float, atol: float, held: 
                                  c.flags, Y, y_event, y_fail, counts)
     n = int(counts[3])
     return Solution(tout[:n], Y[:, :n], int(status), int(which), float(t), y_event, y_fail, counts)
+
+
+fresh([integrate], _kernels, _kernels.layout, _kernels.joints)      # it compiles the kernel's derivative in

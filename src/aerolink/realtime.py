@@ -58,7 +58,8 @@ from typing import TYPE_CHECKING, Callable
 import numba
 import numpy as np
 
-from . import _layout as layout
+from . import _kernels, _layout as layout
+from ._compile import fresh
 from ._kernels import SINGULAR, derivative
 from ._schema import real_array
 from .errors import ModelError, SolveError
@@ -286,6 +287,9 @@ def _advance(ops, sign, parent, joint, origin, axis, skew2, pbody, pat, L0, drod
             YD[rec, m] = final                   # the coordinate a stop held in that evaluation
             rec += 1
     return nsteps, -1
+
+
+fresh([_advance], _kernels, layout, _kernels.joints)             # it compiles the kernel's derivative in
 
 
 def realtime(model, dt: float = 1e-3, positions=()) -> RealTime:
