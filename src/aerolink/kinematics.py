@@ -175,9 +175,9 @@ def _sweep_schedule(model: Model, cm: CompiledModel, driver: str) -> Schedule:
     return sched
 
 
-def _line_schedule(model: Model, cm: CompiledModel, goal) -> Schedule:
-    """u from 0 to 1: every driver on a straight line from its t = 0 value to goal (nd,), kernel units."""
-    held = _time_schedule(model, cm)(np.zeros(1))[0][0]
+def _line_schedule(held, goal) -> Schedule:
+    """u from 0 to 1: every driver on a straight line from held (nd,: their t = 0 values) to
+    goal (nd,), kernel units."""
     delta = np.asarray(goal, dtype=float) - held
 
     def sched(s):
@@ -225,17 +225,17 @@ class Sample:
 
 
 class _Path:
-    """One way of moving the drivers: in time, one driver through values, or (goal, kernel
-    units) all of them on a straight line from their t = 0 values, u from 0 to 1."""
+    """One way of moving the drivers: in time, one driver through values, or (line = (their
+    t = 0 values, goal), kernel units) all of them on a straight line, u from 0 to 1."""
 
-    def __init__(self, kin: "Kinematics", driver: str | None, goal=None):
-        self.kin, self.driver, self.line = kin, driver, goal is not None
+    def __init__(self, kin: "Kinematics", driver: str | None, line=None):
+        self.kin, self.driver, self.line = kin, driver, line is not None
         self.variable = "time" if driver is None and not self.line else "input"
         cm, model = kin.cm, kin.model
         step = np.where(cm.driver_angle, reach.STEP_ANGLE, reach.STEP_LENGTH * cm.size)
         self.rate = None
         if self.line:
-            self.sched = _line_schedule(model, cm, goal)
+            self.sched = _line_schedule(*line)
             delta = self.sched(np.ones(1))[1][0]
             # the line is checked between samples as several moving drivers are (see below)
             self.moving, self.motion, self.rate = None, None, float(np.max(np.abs(delta) / step, initial=0.0)) or None
@@ -645,11 +645,12 @@ class Kinematics:
         reached from the design position with every driver moving on a straight line, checked
         between for dead centres as a motion of several drivers is (ToggleError)."""
         cm = self.cm
-        goal = _time_schedule(self.model, cm)(np.zeros(1))[0][0]
+        held = _time_schedule(self.model, cm)(np.zeros(1))[0][0]
+        goal = held.copy()
         for name, v in values.items():
             k = cm.driver_names.index(self.model.check_driver(name))
             goal[k] = real_number(v, f"drivers.{name}") * cm.driver_scale[k]
-        return _Path(self, None, goal).solve(np.array([0.0, 1.0]))[0].take(slice(1, 2))
+        return _Path(self, None, (held, goal)).solve(np.array([0.0, 1.0]))[0].take(slice(1, 2))
 
     def chunks(self, values, driver: str | None = None, size: int = CHUNK):
         """Stream a run in pieces: yields a KinematicsResult per `size` samples.
