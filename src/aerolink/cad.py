@@ -380,6 +380,11 @@ def geometries(model) -> list:
     return found
 
 
+def mm_per_length(model) -> float:
+    """Millimetres per model length: the unit STEP geometry is read and written in here."""
+    return LENGTH_UNITS[model.units.length] * 1e3
+
+
 def geometry_path(geometry, base=None) -> Path:
     """The file of a geometry entry, relative to base (default the working folder)."""
     path = Path(geometry.file)
@@ -402,7 +407,7 @@ def resolve(model, base=None):
         return model
     from .model import validated
 
-    mm = LENGTH_UNITS[model.units.length] * 1e3
+    mm = mm_per_length(model)
     data = model.to_dict()
     sources = {}
     for b, body in model.bodies.items():

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .cad import mm_per_length
 from .errors import ModelError
-from .units import LENGTH_UNITS
 
 RADIUS = 0.002
 """The simple solids' radius, relative to the model's size."""
@@ -67,7 +67,7 @@ def solids(model, driver: str | None = None, at: float | None = None) -> list:
 
     _occ("cad export")
     cm = compile_model(model)
-    mm = LENGTH_UNITS[model.units.length] * 1e3
+    mm = mm_per_length(model)
     nb = len(cm.body_names)
     if driver is None:
         R, t = np.tile(np.eye(3), (nb + 1, 1, 1)), np.zeros((nb + 1, 3))

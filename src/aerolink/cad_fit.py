@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .cad import mm_per_length
 from .errors import ModelError
-from .units import LENGTH_UNITS
 
 AXIS_DEG = 5.0
 """The largest angle (deg) between a joint axis and the bore it is snapped to."""
@@ -81,7 +81,7 @@ def fit(model, text: str, tolerance: float | None = None, source=None, target=No
     from .model import model_from_dict
     from .yamlio import update_text
 
-    mm = LENGTH_UNITS[model.units.length] * 1e3
+    mm = mm_per_length(model)
     tolerance = 1.0 / mm if tolerance is None else tolerance
     if not tolerance > 0:
         raise ModelError("--tolerance", f"must be a positive length, got {tolerance!r}")

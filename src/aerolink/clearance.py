@@ -32,8 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .cad import mm_per_length
 from .errors import ModelError
-from .units import LENGTH_UNITS
 
 DEFLECTION = 2e-4
 """The meshes' chordal deflection, relative to each solid's bounding-box diagonal."""
@@ -226,7 +226,7 @@ def clearance(model, driver: str, values) -> ClearanceResult:
                                      f"counts as one); this model has {len(owners)}")
     kin = Kinematics(model)
     to_k = np.where(cm.is_angle, model.angle_scale(), 1.0)
-    mm = LENGTH_UNITS[model.units.length] * 1e3          # mm per model length
+    mm = mm_per_length(model)
 
     def poses(vals):
         res = kin.sweep(driver, np.asarray(vals, dtype=float))

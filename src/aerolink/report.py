@@ -315,14 +315,12 @@ def _solid_plan(model, frames: int) -> tuple[list, str]:
     name, vertices (model length), faces)], a note for the page or ""), at the finest of
     SOLID_DEFLECTIONS within MAX_SHAPE_VERTICES and MAX_SHAPE_FRAME_VERTICES; none where even
     the coarsest does not fit."""
-    from .cad import geometries, solids_of, tessellate
+    from .cad import geometries, mm_per_length, solids_of, tessellate
 
     owners = geometries(model)
     if not owners:
         return [], ""
-    from .units import LENGTH_UNITS
-
-    mm = LENGTH_UNITS[model.units.length] * 1e3
+    mm = mm_per_length(model)
     solids = [(owner, s) for owner, g, where in owners for s in solids_of(g, where)]
     for k, rel in enumerate(SOLID_DEFLECTIONS):
         pieces = [(owner, s.name or f"#{s.index}", *tessellate([s.shape], rel * model.size() * mm)) for owner, s in solids]
