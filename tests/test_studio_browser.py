@@ -4,7 +4,8 @@ The page opens with its token, shows the summary, the 3-D view changes when a dr
 moves, editing point C's x by +0.5 gives the summary of `aerolink travel --json` on the edited
 file, undo and redo work from their buttons, a rod made too short turns its row red with the
 reason (undo clears it), save writes the file, the CAD solids of examples/aileron_cad are drawn
-and move with the slider, and the console has no errors.  `.ci/run` installs chromium and sets AEROLINK_BROWSER_TESTS=1 (a missing browser is then
+and move with the slider, a STEP product named with markup reaches the page escaped (nothing
+runs), and the console has no errors.  `.ci/run` installs chromium and sets AEROLINK_BROWSER_TESTS=1 (a missing browser is then
 a failure, not a skip).
 """
 import contextlib
@@ -148,4 +149,36 @@ def test_the_cad_solids_in_the_3d_view(tmp_path):
         page.evaluate("""() => { const s = document.querySelector('[data-testid=driver-roll_input]');
                                  s.value = 10; s.dispatchEvent(new Event('input')); }""")
         page.wait_for_function(f"JSON.stringify({stick}) !== window.before")
+    assert errors == []
+
+
+def test_a_hostile_solid_name_reaches_the_page_as_text(tmp_path):
+    # a STEP product named with markup: the page's traces carry it escaped, nothing runs
+    pytest.importorskip("OCP", reason="the CAD extra is not installed")
+    stepfiles = pytest.importorskip("stepfiles", reason="gmsh builds the test files")
+    import yaml
+
+    evil = "<img src=x onerror=window.pwned=1>"
+
+    def parts(occ, s):
+        occ.addBox(0, 0, 0, 100, 20, 5)
+        occ.addBox(130, -200, -50, 50, 600, 100)
+
+    stepfiles.write(tmp_path / "parts.step", parts, [evil, "block"])
+    model = {"name": "evil", "bodies": {"plate": {
+        "joint": {"type": "revolute", "parent": "ground", "origin": [0, 0, 0], "axis": [0, 0, 1]},
+        "geometry": {"file": "parts.step", "solid": 1}}},
+        "points": {"tip": {"body": "plate", "at": [100, 10, 0]}},
+        "ground_geometry": {"file": "parts.step", "solid": "block"},
+        "drivers": {"turn": {"coordinate": "plate", "motion": {"type": "sine", "amplitude": 20, "frequency": 1}}}}
+    (tmp_path / "evil.yaml").write_text(yaml.safe_dump(model))
+    errors = []
+    with _serve(tmp_path / "evil.yaml") as url, _page(url, errors) as page:
+        meshes = "document.getElementById('view3d').data.filter(t => t.type === 'mesh3d')"
+        page.wait_for_function(f"document.getElementById('view3d').data && {meshes}.length > 0")
+        names = page.evaluate(f"{meshes}.map(t => t.name)")
+        box = page.locator("#view3d").bounding_box()
+        page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)   # (a hover label)
+        assert any("&lt;img" in n for n in names) and not any("<img" in n for n in names)
+        assert page.evaluate("window.pwned === undefined && document.querySelectorAll('img').length === 0")
     assert errors == []
