@@ -37,8 +37,9 @@ class Move:
     bore: str
 
 
-def _bores(model, owner: str, mm: float) -> list:
-    """[(centre, axis, radius, label, kind)] of the bores and pins of an owner's solids, model length."""
+def _bores(model, owner: str, mm: float, found: dict) -> list:
+    """[(centre, axis, radius, label, kind)] of the bores and pins of an owner's solids, model length;
+    found: {STEP file path: its holes}, filled here (the owners of one file share them)."""
     from .cad import geometry_path, holes, read
 
     g = model.ground_geometry if owner == model.ground else model.bodies[owner].geometry
@@ -47,9 +48,11 @@ def _bores(model, owner: str, mm: float) -> list:
     where = "ground_geometry" if owner == model.ground else f"bodies.{owner}.geometry"
     step = read(geometry_path(g), f"{where}.file")
     chosen = {s.index for s in step.select(g.solid, f"{where}.solid")}
+    if step.path not in found:
+        found[step.path] = holes(step)
     return [(np.array(h.center) / mm, np.array(h.axis), h.radius / mm,
              f"{h.name or '#%d' % h.solid} {h.kind} r {h.radius / mm:g}", h.kind)
-            for h in holes(step) if h.solid in chosen]
+            for h in found[step.path] if h.solid in chosen]
 
 
 def _nearest(x, bores, tol):
@@ -87,11 +90,11 @@ def fit(model, text: str, tolerance: float | None = None, source=None, target=No
         raise ModelError("--tolerance", f"must be a positive length, got {tolerance!r}")
     data = model.to_dict()
     res = _resolution(model)
-    cache = {}
+    cache, found = {}, {}
 
     def bores(owner):
         if owner not in cache:
-            cache[owner] = _bores(model, owner, mm)
+            cache[owner] = _bores(model, owner, mm, found)
         return cache[owner]
 
     moves = []
